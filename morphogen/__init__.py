@@ -1,0 +1,17 @@
+"""morphogen: robots as YAML, built into MuJoCo models with their module partition.
+
+The path through the package: `load_robot(path)` -> RobotSpec -> `build(spec)` -> BuiltRobot
+(MjSpec, robot XML, Partition) -> `make_env(robot, task, num_envs)` (see morphogen.envs).
+"""
+
+from morphogen.build import BuiltRobot, build  # noqa: F401
+from morphogen.errors import BuildError, SpecError  # noqa: F401
+from morphogen.partition import Partition  # noqa: F401
+from morphogen.spec import RobotSpec, load_robot  # noqa: F401
+
+__version__ = "0.1.0"
+
+
+def build_file(path) -> BuiltRobot:
+    """load_robot + build, with errors naming `path`."""
+    return build(load_robot(path), source=str(path))
