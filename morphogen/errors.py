@@ -15,21 +15,33 @@ class Problem:
     message: str
 
     def __str__(self) -> str:
-        where = f"{self.file}: {self.field}" if self.field else self.file
-        return f"{where}: {self.message}"
+        where = ": ".join(part for part in (self.file, self.field) if part)
+        return f"{where}: {self.message}" if where else self.message
 
 
-class SpecError(ValueError):
-    """A robot spec (or its `extends` chain) is invalid; carries every problem found."""
+class MorphogenError(Exception):
+    """Base of the errors the CLI reports as a list of problems (no traceback)."""
 
     def __init__(self, problems: list[Problem]):
-        self.problems = problems
-        super().__init__("\n".join(str(p) for p in problems))
+        self.problems = list(problems)
+        super().__init__("\n".join(str(p) for p in self.problems))
 
     @classmethod
-    def single(cls, file: str | Path, field: str, message: str) -> SpecError:
+    def single(cls, file: str | Path, field: str, message: str):
         return cls([Problem(str(file), field, message)])
 
 
-class BuildError(RuntimeError):
-    """MuJoCo refused a design that passed validation, or output would clobber another robot."""
+class SpecError(MorphogenError, ValueError):
+    """A robot spec (or its `extends` chain) is invalid; carries every problem found."""
+
+
+class BuildError(MorphogenError, RuntimeError):
+    """MuJoCo refused a design that passed validation, or output would clobber another robot.
+
+    Accepts either a list of Problems or (for backwards compatibility) a plain message.
+    """
+
+    def __init__(self, problems: list[Problem] | str):
+        if isinstance(problems, str):
+            problems = [Problem("", "", problems)]
+        super().__init__(problems)

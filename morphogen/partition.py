@@ -61,9 +61,7 @@ class Partition:
         dupes = sorted({n for n in names if names.count(n) > 1})
         if dupes:
             raise ValueError(f"joints in more than one module: {dupes}")
-        actuated = {
-            model.joint(int(model.actuator_trnid[i, 0])).name for i in range(model.nu)
-        }
+        actuated = {model.joint(int(model.actuator_trnid[i, 0])).name for i in range(model.nu)}
         missing = sorted(actuated - set(names))
         if missing:
             raise ValueError(f"actuated joints in no module: {missing}")

@@ -68,18 +68,29 @@ class BuildContext:
         else:
             act.set_to_position(kp=joint.kp, dampratio=1.0)
             act.ctrlrange = list(joint.range_si)
-        self.qpos_home.append(0.0)
+        # Home is the zero pose, moved inside the range when the range excludes zero: a home
+        # key outside the joint limit would start every episode with a limit impulse.
+        lo, hi = joint.range_si
+        self.qpos_home.append(min(max(0.0, lo), hi))
         return name
 
-    def add_module(self, name: str, type_name: str, structure: tuple[tuple[str, str], ...],
-                   joints: list[str], bodies: list[str]) -> None:
+    def add_module(
+        self,
+        name: str,
+        type_name: str,
+        structure: tuple[tuple[str, str], ...],
+        joints: list[str],
+        bodies: list[str],
+    ) -> None:
         """Record a module; every instance of a type must have the same (slot, joint kind) list."""
         known = self.type_slots.setdefault(type_name, structure)
         self.type_owner.setdefault(type_name, name)
         if known != structure:
             raise TypeMismatch(type_name, self.type_owner[type_name], known, name, structure)
         self.modules.append(
-            Module(name=name, type=type_name, joints=tuple(joints), actuators=tuple(joints), bodies=tuple(bodies))
+            Module(
+                name=name, type=type_name, joints=tuple(joints), actuators=tuple(joints), bodies=tuple(bodies)
+            )
         )
 
 

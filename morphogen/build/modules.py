@@ -23,8 +23,9 @@ def segment_pitch(seg: SegmentSpec) -> float:
     return seg.length + 2 * seg.radius + seg.gap
 
 
-def add_segment(ctx: BuildContext, parent: mujoco.MjsBody, name: str, seg: SegmentSpec,
-                pos, root: bool) -> mujoco.MjsBody:
+def add_segment(
+    ctx: BuildContext, parent: mujoco.MjsBody, name: str, seg: SegmentSpec, pos, root: bool
+) -> mujoco.MjsBody:
     """A body segment; unless it is the root, it joins its parent with `seg.joints`."""
     kind = ctx.default_class("segment")
     body = parent.add_body(name=name, pos=list(pos), childclass=kind)
@@ -32,11 +33,20 @@ def add_segment(ctx: BuildContext, parent: mujoco.MjsBody, name: str, seg: Segme
         body.add_freejoint(name=f"{name}/root")
     half = seg.length / 2
     if seg.shape == "capsule":
-        body.add_geom(name=f"{name}/geom", type=CAPSULE, fromto=[half, 0, 0, -half, 0, 0],
-                      size=[seg.radius, 0, 0], density=seg.density)
+        body.add_geom(
+            name=f"{name}/geom",
+            type=CAPSULE,
+            fromto=[half, 0, 0, -half, 0, 0],
+            size=[seg.radius, 0, 0],
+            density=seg.density,
+        )
     else:
-        body.add_geom(name=f"{name}/geom", type=BOX, size=[half + seg.radius, seg.radius, seg.radius],
-                      density=seg.density)
+        body.add_geom(
+            name=f"{name}/geom",
+            type=BOX,
+            size=[half + seg.radius, seg.radius, seg.radius],
+            density=seg.density,
+        )
     if not root and seg.joints:
         joints = []
         for joint in seg.joints:
@@ -52,8 +62,14 @@ def add_head(ctx: BuildContext, body: mujoco.MjsBody, name: str, seg: SegmentSpe
     """A head sphere in front of the first segment (part of the root body: no joints)."""
     ctx.default_class("head")
     x = seg.length / 2 + seg.radius + 0.6 * head.radius
-    body.add_geom(name=f"{name}/head", type=SPHERE, size=[head.radius, 0, 0], pos=[x, 0, 0],
-                  density=head.density, default=ctx.mjspec.find_default("head"))
+    body.add_geom(
+        name=f"{name}/head",
+        type=SPHERE,
+        size=[head.radius, 0, 0],
+        pos=[x, 0, 0],
+        density=head.density,
+        default=ctx.mjspec.find_default("head"),
+    )
 
 
 def mirror_axis(axis, side: int) -> tuple[float, float, float]:
@@ -73,8 +89,13 @@ def add_leg(ctx: BuildContext, parent: mujoco.MjsBody, name: str, leg: LegSpec, 
             joints.append(ctx.add_joint(body, name, joint, mirror_axis(joint.axis, side), kind))
         p = math.radians(link.pitch)
         end = np.array([0.0, side * math.cos(p), -math.sin(p)]) * link.length
-        body.add_geom(name=f"{name}/{link.name}", type=CAPSULE, fromto=[0, 0, 0, *end],
-                      size=[link.radius, 0, 0], density=leg.density)
+        body.add_geom(
+            name=f"{name}/{link.name}",
+            type=CAPSULE,
+            fromto=[0, 0, 0, *end],
+            size=[link.radius, 0, 0],
+            density=leg.density,
+        )
         bodies.append(body.name)
         body_parent, pos = body, end
     ctx.add_module(name, leg.type, _structure(_chain_joints(leg)), joints, bodies)
@@ -86,37 +107,50 @@ def leg_drop(leg: LegSpec) -> float:
     return drop + leg.links[-1].radius
 
 
-def add_arm_and_palm(ctx: BuildContext, world: mujoco.MjsBody, arm: ArmSpec, palm: PalmSpec) -> mujoco.MjsBody:
+def add_arm_and_palm(
+    ctx: BuildContext, world: mujoco.MjsBody, arm: ArmSpec, palm: PalmSpec
+) -> mujoco.MjsBody:
     """The claw base: the arm holds the palm above the table on its (lift) joints."""
     kind = ctx.default_class("arm")
     body = world.add_body(name="arm", pos=[0, 0, arm.height], childclass=kind, gravcomp=1.0)
     joints = [ctx.add_joint(body, "arm", j, j.axis, kind) for j in arm.joints]
-    body.add_geom(name="arm/rod", type=CYLINDER, size=[0.015, 0.05, 0], pos=[0, 0, 0.05],
-                  density=arm.density)
+    body.add_geom(name="arm/rod", type=CYLINDER, size=[0.015, 0.05, 0], pos=[0, 0, 0.05], density=arm.density)
     palm_kind = ctx.default_class("palm")
     palm_body = body.add_body(name="palm", childclass=palm_kind, gravcomp=1.0)
-    palm_body.add_geom(name="palm/geom", type=CYLINDER, size=[palm.radius, palm.thickness / 2, 0],
-                       density=palm.density)
+    palm_body.add_geom(
+        name="palm/geom", type=CYLINDER, size=[palm.radius, palm.thickness / 2, 0], density=palm.density
+    )
     ctx.add_module("arm", arm.type, _structure(arm.joints), joints, ["arm", "palm"])
     return palm_body
 
 
-def add_finger(ctx: BuildContext, palm: mujoco.MjsBody, name: str, finger: FingerSpec,
-               palm_spec: PalmSpec, angle: float) -> None:
+def add_finger(
+    ctx: BuildContext, palm: mujoco.MjsBody, name: str, finger: FingerSpec, palm_spec: PalmSpec, angle: float
+) -> None:
     """A finger on the palm's rim at `angle` (rad); its x axis points radially outward."""
     kind = ctx.default_class("finger")
     quat = [math.cos(angle / 2), 0, 0, math.sin(angle / 2)]
-    base_pos = [palm_spec.radius * math.cos(angle), palm_spec.radius * math.sin(angle), -palm_spec.thickness / 2]
+    base_pos = [
+        palm_spec.radius * math.cos(angle),
+        palm_spec.radius * math.sin(angle),
+        -palm_spec.thickness / 2,
+    ]
     body_parent, pos, q, joints, bodies = palm, base_pos, quat, [], []
     for link in finger.links:
-        body = body_parent.add_body(name=f"{name}/{link.name}", pos=list(pos), quat=q,
-                                    childclass=kind, gravcomp=1.0)
+        body = body_parent.add_body(
+            name=f"{name}/{link.name}", pos=list(pos), quat=q, childclass=kind, gravcomp=1.0
+        )
         for joint in link.joints:
             joints.append(ctx.add_joint(body, name, joint, joint.axis, kind))
         p = math.radians(link.pitch)
         end = np.array([math.cos(p), 0.0, -math.sin(p)]) * link.length
-        body.add_geom(name=f"{name}/{link.name}", type=CAPSULE, fromto=[0, 0, 0, *end],
-                      size=[link.radius, 0, 0], density=finger.density)
+        body.add_geom(
+            name=f"{name}/{link.name}",
+            type=CAPSULE,
+            fromto=[0, 0, 0, *end],
+            size=[link.radius, 0, 0],
+            density=finger.density,
+        )
         bodies.append(body.name)
         body_parent, pos, q = body, end, [1, 0, 0, 0]
     ctx.add_module(name, finger.type, _structure(_chain_joints(finger)), joints, bodies)

@@ -1,15 +1,26 @@
-"""Load robot YAML files: resolve `extends` chains, validate, report every problem at once."""
+"""Load robot YAML files: resolve `extends` chains, validate, report every problem at once.
+
+Every key remembers the file it was written in (its origin), so an error in a value inherited
+through `extends` names the ancestor file where the bad key actually is.
+"""
 
 from __future__ import annotations
 
+import difflib
+import types
+import typing
 from pathlib import Path
 from typing import Any
 
 import yaml
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 
 from morphogen.errors import Problem, SpecError
-from morphogen.spec.robots import ROBOT_ADAPTER, RobotSpec
+from morphogen.spec.robots import ROBOT_ADAPTER, ROBOT_CLASSES, RobotSpec, structural_problems
+
+Loc = tuple[str, ...]
+Origins = dict[Loc, str]
+"""Key path (('leg', 'links')) -> the file that wrote it; later files in a chain win."""
 
 
 def deep_merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
@@ -28,6 +39,8 @@ def _read_mapping(path: Path) -> dict[str, Any]:
         text = path.read_text()
     except FileNotFoundError:
         raise SpecError.single(path, "", "file not found") from None
+    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as err:
+        raise SpecError.single(path, "", f"cannot be read: {err}") from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as err:
@@ -37,54 +50,144 @@ def _read_mapping(path: Path) -> dict[str, Any]:
     return data
 
 
-def resolve_extends(path: Path, _chain: tuple[Path, ...] = ()) -> dict[str, Any]:
-    """The raw mapping of `path` with its `extends` ancestors merged underneath it."""
+def _origins(data: dict[str, Any], file: str, prefix: Loc = ()) -> Origins:
+    found: Origins = {}
+    for key, value in data.items():
+        loc = (*prefix, str(key))
+        found[loc] = file
+        if isinstance(value, dict):
+            found.update(_origins(value, file, loc))
+    return found
+
+
+def resolve_with_origins(path: Path, _chain: tuple[Path, ...] = ()) -> tuple[dict[str, Any], Origins]:
+    """The raw mapping of `path` with its `extends` ancestors merged underneath, and origins."""
+    shown = str(path)
     path = path.resolve()
-    if path in _chain:
-        cycle = " -> ".join(p.name for p in (*_chain, path))
-        raise SpecError.single(path, "extends", f"cyclic extends: {cycle}")
     data = _read_mapping(path)
     parent = data.pop("extends", None)
+    own = _origins(data, shown)
     if parent is None:
-        return data
-    if not isinstance(parent, str):
-        raise SpecError.single(path, "extends", "must be a file name, e.g. extends: centipede-6.yaml")
-    parent_path = (path.parent / parent).resolve()
-    if not parent_path.exists():
+        return data, own
+    if not isinstance(parent, str) or not parent:
+        raise SpecError.single(shown, "extends", "must be a file name, e.g. extends: centipede-6.yaml")
+    parent_path = path.parent / parent
+    if not parent_path.is_file():
         raise SpecError.single(
-            path, "extends", f"'{parent}' not found (looked for {parent_path}); paths are relative to this file"
+            shown,
+            "extends",
+            f"'{parent}' not found (looked for {parent_path}); paths are relative to this file",
         )
-    return deep_merge(resolve_extends(parent_path, (*_chain, path)), data)
+    if parent_path.resolve() in (*_chain, path):
+        cycle = " -> ".join(p.name for p in (*_chain, path, parent_path.resolve()))
+        raise SpecError.single(shown, "extends", f"cyclic extends: {cycle}")
+    shown_parent = str(Path(shown).parent / parent)
+    base, base_origins = resolve_with_origins(Path(shown_parent), (*_chain, path))
+    return deep_merge(base, data), {**base_origins, **own}
 
 
-def _field_path(loc: tuple[Any, ...]) -> str:
-    # pydantic puts the discriminator tag ('centipede') in the location; users never wrote it.
-    parts = [str(p) for p in loc[1:]] if loc and isinstance(loc[0], str) and len(loc) > 1 else [str(p) for p in loc]
-    return ".".join(parts)
+def resolve_extends(path: Path) -> dict[str, Any]:
+    """The raw mapping of `path` with its `extends` ancestors merged underneath it."""
+    return resolve_with_origins(Path(path))[0]
 
 
-def validate_mapping(data: dict[str, Any], source: str) -> RobotSpec:
-    """Validate a resolved mapping; every pydantic error becomes one Problem naming `source`."""
+def _origin(loc: Loc, origins: Origins, source: str) -> str:
+    """The file that wrote the longest prefix of `loc`; `source` for keys nobody wrote."""
+    for end in range(len(loc), 0, -1):
+        if loc[:end] in origins:
+            return origins[loc[:end]]
+    return source
+
+
+def validate_mapping(data: dict[str, Any], source: str, origins: Origins | None = None) -> RobotSpec:
+    """Validate a resolved mapping; every problem becomes one Problem naming its file."""
+    origins = origins or {}
     try:
-        return ROBOT_ADAPTER.validate_python(data)
+        spec = ROBOT_ADAPTER.validate_python(data)
     except ValidationError as err:
-        problems = [
-            Problem(source, _field_path(e["loc"]) or "kind", _message(e)) for e in err.errors()
-        ]
+        problems = [_problem(e, data, origins, source) for e in err.errors()]
         raise SpecError(problems) from None
+    problems = [
+        Problem(_origin(tuple(field.split(".")), origins, source), field, message)
+        for field, message in structural_problems(spec, written={loc[0] for loc in origins})
+    ]
+    if problems:
+        raise SpecError(problems)
+    return spec
 
 
-def _message(error: Any) -> str:
-    if error["type"] == "extra_forbidden":
-        return "unknown key (check the spelling; see `morphogen validate --help` for the schema)"
-    if error["type"] == "union_tag_invalid":
-        return "kind must be one of: centipede, worm, hybrid, claw"
-    if error["type"] == "union_tag_not_found":
-        return "missing 'kind' (one of: centipede, worm, hybrid, claw)"
-    return error["msg"]
+def _problem(error: Any, data: dict[str, Any], origins: Origins, source: str) -> Problem:
+    loc = tuple(str(p) for p in error["loc"])
+    if loc and loc[0] in ROBOT_CLASSES:
+        loc = loc[1:]  # pydantic prefixes the discriminator tag ('centipede'); users never wrote it
+    field = ".".join(loc) or "kind"
+    model = ROBOT_CLASSES.get(data.get("kind")) if isinstance(data.get("kind"), str) else None
+    return Problem(_origin(loc, origins, source), field, _message(error, model, loc))
+
+
+def _message(error: Any, robot_model: type[BaseModel] | None, loc: Loc) -> str:
+    kind = error["type"]
+    if kind == "extra_forbidden":
+        return _unknown_key_message(robot_model, loc)
+    if kind == "union_tag_invalid":
+        return f"kind must be one of: {', '.join(ROBOT_CLASSES)} (got {error['input'].get('kind')!r})"
+    if kind == "union_tag_not_found":
+        return f"missing 'kind' (one of: {', '.join(ROBOT_CLASSES)})"
+    if kind == "model_attributes_type":
+        return "must be a mapping (key: value lines)"
+    message = error["msg"].removeprefix("Value error, ")
+    if kind != "missing" and isinstance(error.get("input"), (str, int, float, bool, type(None))):
+        message += f" (got {error['input']!r})"
+    described = _field_info(robot_model, loc)
+    if described is not None and described.description and kind != "missing":
+        message += f" — {described.description}"
+    return message
+
+
+def _unknown_key_message(robot_model: type[BaseModel] | None, loc: Loc) -> str:
+    parent = _model_at(robot_model, loc[:-1])
+    if parent is None:
+        return "unknown key (check the spelling)"
+    allowed = sorted(parent.model_fields)
+    close = difflib.get_close_matches(loc[-1], allowed, n=1)
+    hint = f"did you mean '{close[0]}'? " if close else ""
+    return f"unknown key; {hint}allowed here: {', '.join(allowed)}"
+
+
+def _model_at(model: type[BaseModel] | None, loc: Loc) -> type[BaseModel] | None:
+    """The spec class a key path leads to (list indices are skipped), or None."""
+    for part in loc:
+        if model is None:
+            return None
+        if part.isdigit():
+            continue
+        info = model.model_fields.get(part)
+        model = _model_in(info.annotation) if info is not None else None
+    return model
+
+
+def _field_info(model: type[BaseModel] | None, loc: Loc):
+    """The pydantic FieldInfo of the last named key in `loc` (for its description), or None."""
+    named = [i for i, part in enumerate(loc) if not part.isdigit()]
+    if not named:
+        return None
+    parent = _model_at(model, loc[: named[-1]])
+    return parent.model_fields.get(loc[named[-1]]) if parent is not None else None
+
+
+def _model_in(annotation: Any) -> type[BaseModel] | None:
+    """The BaseModel inside an annotation such as `LegSpec`, `HeadSpec | None`, `tuple[X, ...]`."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    if typing.get_origin(annotation) in (typing.Union, types.UnionType, tuple, list, typing.Annotated):
+        for arg in typing.get_args(annotation):
+            found = _model_in(arg)
+            if found is not None:
+                return found
+    return None
 
 
 def load_robot(path: str | Path) -> RobotSpec:
     """Read a robot YAML file (following `extends`) into a validated RobotSpec."""
-    path = Path(path)
-    return validate_mapping(resolve_extends(path), str(path))
+    data, origins = resolve_with_origins(Path(path))
+    return validate_mapping(data, str(path), origins)

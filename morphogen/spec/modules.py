@@ -41,6 +41,11 @@ class _Chain(Spec):
     def slots(self) -> tuple[str, ...]:
         return tuple(_joint_names(self.links))
 
+    @property
+    def structure(self) -> tuple[tuple[str, str], ...]:
+        """(joint name, joint kind) in slot order: what same-type modules must share."""
+        return tuple((j.name, j.kind) for link in self.links for j in link.joints)
+
 
 def _default_leg_links() -> tuple[LinkSpec, ...]:
     return (
@@ -130,6 +135,11 @@ class SegmentSpec(Spec):
     def slots(self) -> tuple[str, ...]:
         return tuple(j.name for j in self.joints)
 
+    @property
+    def structure(self) -> tuple[tuple[str, str], ...]:
+        """(joint name, joint kind) in slot order: what same-type modules must share."""
+        return tuple((j.name, j.kind) for j in self.joints)
+
 
 class HeadSpec(Spec):
     """A sphere on the front of the first segment (no joints: part of the root)."""
@@ -149,9 +159,7 @@ class PalmSpec(Spec):
 
 
 def _default_arm_joints() -> tuple[JointSpec, ...]:
-    return (
-        JointSpec(name="lift", kind="slide", axis=(0, 0, 1), range=(-0.25, 0.1), gear=40, damping=5.0),
-    )
+    return (JointSpec(name="lift", kind="slide", axis=(0, 0, 1), range=(-0.25, 0.1), gear=40, damping=5.0),)
 
 
 class ArmSpec(Spec):
@@ -175,3 +183,8 @@ class ArmSpec(Spec):
     @property
     def slots(self) -> tuple[str, ...]:
         return tuple(j.name for j in self.joints)
+
+    @property
+    def structure(self) -> tuple[tuple[str, str], ...]:
+        """(joint name, joint kind) in slot order: what same-type modules must share."""
+        return tuple((j.name, j.kind) for j in self.joints)

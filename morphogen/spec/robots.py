@@ -66,7 +66,60 @@ class ClawSpec(_Robot):
     finger: FingerSpec = FingerSpec()
 
 
-RobotSpec = Annotated[
-    Union[CentipedeSpec, WormSpec, HybridSpec, ClawSpec], Field(discriminator="kind")
-]
+RobotSpec = Annotated[Union[CentipedeSpec, WormSpec, HybridSpec, ClawSpec], Field(discriminator="kind")]
 ROBOT_ADAPTER: TypeAdapter[RobotSpec] = TypeAdapter(RobotSpec)
+
+ROBOT_CLASSES: dict[str, type[_Robot]] = {
+    "centipede": CentipedeSpec,
+    "worm": WormSpec,
+    "hybrid": HybridSpec,
+    "claw": ClawSpec,
+}
+
+
+def module_fields(spec: RobotSpec) -> list[tuple[str, str, tuple[tuple[str, str], ...]]]:
+    """(spec field, module type, joint structure) of each module spec that yields modules.
+
+    The root segment has no joints and so is not a module; a segment spec used only as the
+    root is left out.
+    """
+    kind = spec.kind
+    if kind == "claw":
+        found = [("arm", spec.arm), ("finger", spec.finger)]
+    elif kind == "hybrid":
+        found = [("worm_segment", spec.worm_segment)] if spec.worm_segments > 1 else []
+        found += [("segment", spec.segment), ("leg", spec.leg)]
+    else:
+        found = [("segment", spec.segment)] if spec.segments > 1 else []
+        found += [("leg", spec.leg)] if kind == "centipede" else []
+    return [(field, m.type, m.structure) for field, m in found if m.structure]
+
+
+def structural_problems(
+    spec: RobotSpec, written: frozenset[str] | set[str] = frozenset()
+) -> list[tuple[str, str]]:
+    """(field, message) for each module spec whose type is shared with a different structure.
+
+    Modules of one type share controller weights downstream, so they must have the same joints
+    (name and kind) in the same order. Fields in `written` (the ones the user wrote, rather
+    than left at their defaults) are the ones blamed.
+    """
+    first: dict[str, tuple[str, tuple[tuple[str, str], ...]]] = {}
+    problems = []
+    ordered = sorted(module_fields(spec), key=lambda entry: entry[0] in written)
+    for field, type_name, structure in ordered:
+        owner, known = first.setdefault(type_name, (field, structure))
+        if known != structure:
+            problems.append((f"{field}.joints", _mismatch(type_name, owner, known, field, structure)))
+    return problems
+
+
+def _mismatch(type_name, owner, known, field, structure) -> str:
+    def show(s):
+        return "[" + ", ".join(f"{n} ({k})" for n, k in s) + "]"
+
+    return (
+        f"type '{type_name}' is also used by {owner}, whose joints are {show(known)}, but {field} has "
+        f"{show(structure)}; modules of one type share controller weights, so give {field} its own "
+        f"`type:` (e.g. type: {field}) or make the joints match"
+    )
