@@ -5,6 +5,7 @@ The path through the package: `load_robot(path)` -> RobotSpec -> `build(spec)` -
 """
 
 from morphogen.build import BuiltRobot, build  # noqa: F401
+from morphogen.envs import make_env  # noqa: F401
 from morphogen.errors import BuildError, SpecError  # noqa: F401
 from morphogen.partition import Partition  # noqa: F401
 from morphogen.spec import RobotSpec, load_robot  # noqa: F401

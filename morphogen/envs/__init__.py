@@ -1,0 +1,5 @@
+"""Environments: the batched training env, Gymnasium / dm_env wrappers, video."""
+
+from morphogen.envs.batched import BatchedEnv, make_env  # noqa: F401
+from morphogen.envs.options import EnvOptions  # noqa: F401
+from morphogen.envs.structure import ModuleSlice, ObservationStructure  # noqa: F401

@@ -34,6 +34,9 @@ class ObservationStructure:
     local_dim: int
     n_joints: int
     modules: tuple[ModuleSlice, ...]
+    # Added by the env: names and sizes of the entries, in order (sum to global_dim / local_dim).
+    global_fields: tuple[tuple[str, int], ...] = ()
+    local_fields: tuple[tuple[str, int], ...] = ()
 
     @property
     def global_slice(self) -> slice:
@@ -55,7 +58,14 @@ class ObservationStructure:
         raise KeyError(f"no module named {name!r}; modules: {[m.name for m in self.modules]}")
 
     @classmethod
-    def from_partition(cls, partition: Partition, global_dim: int, local_dim: int) -> ObservationStructure:
+    def from_partition(
+        cls,
+        partition: Partition,
+        global_dim: int,
+        local_dim: int,
+        global_fields: tuple[tuple[str, int], ...] = (),
+        local_fields: tuple[tuple[str, int], ...] = (),
+    ) -> ObservationStructure:
         modules, start = [], 0
         for m in partition.modules:
             ids = tuple(range(start, start + len(m.joints)))
@@ -67,6 +77,8 @@ class ObservationStructure:
             local_dim=local_dim,
             n_joints=start,
             modules=tuple(modules),
+            global_fields=tuple(global_fields),
+            local_fields=tuple(local_fields),
         )
 
     def to_dict(self) -> dict:
@@ -75,5 +87,9 @@ class ObservationStructure:
             "global_dim": self.global_dim,
             "local_dim": self.local_dim,
             "n_joints": self.n_joints,
-            "modules": [{"name": m.name, "type": m.type, "joint_ids": list(m.joint_ids)} for m in self.modules],
+            "modules": [
+                {"name": m.name, "type": m.type, "joint_ids": list(m.joint_ids)} for m in self.modules
+            ],
+            "global_fields": [list(f) for f in self.global_fields],
+            "local_fields": [list(f) for f in self.local_fields],
         }

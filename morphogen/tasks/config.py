@@ -1,0 +1,99 @@
+"""Task configurations: pydantic models (extra="forbid"), chosen by name or loaded from YAML.
+
+A task says what the robot must do (reward weights, episode length, frame skip) and what the
+scene around it is (terrain, object). Robustness options (noise, broken joints...) are not part
+of the task: they are env options, so one task can be evaluated under several of them.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Literal, Union
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
+
+from morphogen.errors import SpecError
+
+# The paper's training terrain is flat and slippery ("frozen"). 0.3 is our pick: low enough that
+# feet slip noticeably (robot geoms have friction 1.0; the floor's priority makes its value win),
+# high enough that the 6-leg centipede still makes forward progress under random gaits.
+FROZEN_FRICTION = 0.3
+
+
+class _Task(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: str
+    episode_steps: int = Field(128, gt=0, description="control steps per episode")
+    frame_skip: int = Field(4, gt=0, description="physics steps per control step")
+    action_weight: float = Field(0.7, ge=0, description="weight of mean(action^2) penalty")
+    reset_noise: float = Field(0.1, ge=0, description="joint angles ~ U(-r, r) rad at reset")
+
+
+class LocomotionTask(_Task):
+    """Walk forward (+x): forward velocity + orientation terms - action penalty."""
+
+    kind: Literal["locomotion"] = "locomotion"
+    terrain: Literal["flat", "frozen", "ridged", "gap", "stepped"] = "frozen"
+    friction: float = Field(FROZEN_FRICTION, gt=0, description="floor / terrain sliding friction")
+    terrain_seed: int = 0
+    forward_weight: float = 1.0
+    orientation_weight: float = 0.1
+    flip_threshold: float = Field(0.0, description="terminate when root up-axis z drops below")
+
+
+class GraspTask(_Task):
+    """Close the fingers on the object and lift it `target_lift` m above its resting height."""
+
+    kind: Literal["grasp"] = "grasp"
+    episode_steps: int = Field(100, gt=0)
+    action_weight: float = Field(0.01, ge=0)
+    object: Literal["cube", "sphere"] = "cube"
+    object_size: float = Field(0.03, gt=0)
+    target_lift: float = Field(0.1, gt=0, description="m above the object's rest height = success")
+    reach_weight: float = 1.0
+    lift_weight: float = 2.0
+
+
+TaskConfig = Annotated[Union[LocomotionTask, GraspTask], Field(discriminator="kind")]
+_ADAPTER: TypeAdapter = TypeAdapter(TaskConfig)
+
+TASKS: dict[str, LocomotionTask | GraspTask] = {
+    "locomotion-frozen": LocomotionTask(name="locomotion-frozen", terrain="frozen"),
+    "locomotion-flat": LocomotionTask(name="locomotion-flat", terrain="flat", friction=1.0),
+    "locomotion-ridged": LocomotionTask(name="locomotion-ridged", terrain="ridged", friction=1.0),
+    "locomotion-gap": LocomotionTask(name="locomotion-gap", terrain="gap", friction=1.0),
+    "locomotion-stepped": LocomotionTask(name="locomotion-stepped", terrain="stepped", friction=1.0),
+    "grasp-cube": GraspTask(name="grasp-cube", object="cube"),
+    "grasp-sphere": GraspTask(name="grasp-sphere", object="sphere"),
+}
+
+
+def load_task(path: str | Path) -> LocomotionTask | GraspTask:
+    """A task from YAML; `extends: <task name>` starts from a named task. Raises SpecError."""
+    path = Path(path)
+    data = yaml.safe_load(path.read_text()) or {}
+    if not isinstance(data, dict):
+        raise SpecError.single(str(path), "<root>", "a task file must be a mapping")
+    base = data.pop("extends", None)
+    if base is not None:
+        data = {**get_task(base).model_dump(), **data}
+    data.setdefault("name", path.stem)
+    try:
+        return _ADAPTER.validate_python(data)
+    except ValidationError as err:
+        problems = "; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg']}" for e in err.errors())
+        raise SpecError.single(str(path), "<task>", problems) from None
+
+
+def get_task(task: str | Path | LocomotionTask | GraspTask) -> LocomotionTask | GraspTask:
+    """A task by name, by YAML path, or passed through. Unknown names list the valid ones."""
+    if isinstance(task, (LocomotionTask, GraspTask)):
+        return task
+    task = str(task)
+    if task in TASKS:
+        return TASKS[task]
+    if task.endswith((".yaml", ".yml")) and Path(task).exists():
+        return load_task(task)
+    raise ValueError(f"unknown task {task!r}; valid tasks: {sorted(TASKS)} (or a task YAML path)")
