@@ -1,0 +1,337 @@
+"""PPO on a batched env, readable top to bottom (CleanRL's ppo_continuous_action is the model).
+
+One iteration = `collect` (num_steps x num_envs transitions, one torch thread, no autograd) then
+`update` (epochs x minibatches of the clipped objective, two torch threads). Observations are
+normalised with running statistics frozen during a rollout and refreshed after it, so the
+policy sees in the update exactly what it saw when acting.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import torch
+from torch import nn
+
+from memo.normalize import ReturnScaler, RunningNorm
+
+LOG_SQRT_2PI = 0.5 * math.log(2 * math.pi)
+
+
+@dataclass
+class PPOConfig:
+    """PPO settings; defaults are the paper's locomotion values."""
+
+    total_steps: int = 1_000_000  # env steps over the whole run (all envs together)
+    num_envs: int = 8  # parallel envs in the batched env
+    num_steps: int = 2048  # steps per env per rollout
+    lr: float = 3e-4  # Adam learning rate, decayed linearly to 0 when anneal_lr
+    anneal_lr: bool = True
+    epochs: int = 10  # passes over each rollout
+    minibatches: int = 32  # minibatches per epoch (8 x 2048 / 32 = 512 samples each)
+    gamma: float = 0.995
+    gae_lambda: float = 0.95
+    clip: float = 0.2  # PPO ratio clip
+    ent_coef: float = 0.0
+    vf_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    norm_adv: bool = True  # normalise advantages per minibatch
+    normalize_obs: bool = True  # running mean/std of observations, stored with the checkpoint
+    scale_reward: bool = True  # divide rewards by the running std of the discounted return
+    collect_threads: int = 1  # torch threads while stepping: more spin against MuJoCo's threads
+    update_threads: int = 2
+
+    @property
+    def batch_size(self) -> int:
+        return self.num_envs * self.num_steps
+
+    @property
+    def num_updates(self) -> int:
+        return max(1, self.total_steps // self.batch_size)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+# -- pure functions ------------------------------------------------------------------------------
+def compute_gae(
+    rewards: torch.Tensor,
+    values: torch.Tensor,
+    dones: torch.Tensor,
+    last_value: torch.Tensor,
+    gamma: float,
+    lam: float,
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """Generalised advantage estimation.
+
+    rewards, values, dones: [T, B]; dones[t] = 1 when the episode ended with transition t
+    (terminated or truncated; a truncation's bootstrap value is already folded into rewards[t]).
+    last_value: [B], the value of the observation after the last transition.
+    Returns (advantages [T, B], returns = advantages + values [T, B]).
+    """
+    T = rewards.shape[0]
+    adv = torch.zeros_like(rewards)
+    running = torch.zeros_like(last_value)
+    for t in reversed(range(T)):
+        next_value = last_value if t == T - 1 else values[t + 1]
+        alive = 1.0 - dones[t]
+        delta = rewards[t] + gamma * next_value * alive - values[t]
+        running = delta + gamma * lam * alive * running
+        adv[t] = running
+    return adv, adv + values
+
+
+def gaussian_log_prob(actions: torch.Tensor, mean: torch.Tensor, log_std: torch.Tensor) -> torch.Tensor:
+    """Diagonal Gaussian log-density. actions, mean [B, A], log_std [A] -> [B]."""
+    z = (actions - mean) * torch.exp(-log_std)
+    return (-0.5 * z.pow(2) - log_std - LOG_SQRT_2PI).sum(-1)
+
+
+def ppo_loss(policy: nn.Module, mb: dict[str, torch.Tensor], cfg: PPOConfig) -> tuple[torch.Tensor, dict]:
+    """Clipped surrogate + value loss - entropy bonus on one minibatch of [M, ...] tensors."""
+    mean = policy.action_mean(mb["obs"])
+    logp = gaussian_log_prob(mb["actions"], mean, policy.log_std)
+    log_ratio = logp - mb["logp"]
+    ratio = log_ratio.exp()
+    adv = mb["adv"]
+    if cfg.norm_adv:
+        adv = (adv - adv.mean()) / (adv.std() + 1e-8)
+    pg_loss = torch.max(-adv * ratio, -adv * ratio.clamp(1 - cfg.clip, 1 + cfg.clip)).mean()
+    v_loss = 0.5 * (policy.value(mb["obs"]) - mb["returns"]).pow(2).mean()
+    entropy = (policy.log_std + 0.5 + LOG_SQRT_2PI).sum()
+    loss = pg_loss + cfg.vf_coef * v_loss - cfg.ent_coef * entropy
+    with torch.no_grad():
+        stats = {
+            "pg_loss": pg_loss.item(),
+            "v_loss": v_loss.item(),
+            "approx_kl": ((ratio - 1) - log_ratio).mean().item(),
+            "clipfrac": ((ratio - 1).abs() > cfg.clip).float().mean().item(),
+        }
+    return loss, stats
+
+
+def final_observations(info: dict, done: np.ndarray) -> np.ndarray:
+    """The true last observation of every finished env, [n_done, obs_dim].
+
+    Accepts `info["final_obs"]` either as [N, obs_dim] (rows of finished envs valid) or as
+    [n_done, obs_dim] (finished envs only, in env order).
+    """
+    final = np.asarray(info["final_obs"])
+    return final[done] if final.shape[0] == done.shape[0] else final
+
+
+# -- the trainer ---------------------------------------------------------------------------------
+class PPO:
+    """Holds everything a run must checkpoint: policy, optimiser, normaliser, RNG, counters."""
+
+    def __init__(
+        self, env, policy: nn.Module, cfg: PPOConfig, seed: int = 0, norm: RunningNorm | None = None
+    ):
+        self.env, self.policy, self.cfg = env, policy, cfg
+        self.params = [p for p in policy.parameters() if p.requires_grad]
+        self.opt = torch.optim.Adam(self.params, lr=cfg.lr, eps=1e-5)
+        self.norm = norm if norm is not None else RunningNorm(env.obs_dim)
+        self.scaler = ReturnScaler(env.num_envs, cfg.gamma) if cfg.scale_reward else None
+        self.gen = torch.Generator().manual_seed(seed)
+        self.seed = seed
+        self.global_step, self.update_idx = 0, 0
+        self.obs: np.ndarray | None = None
+        n = env.num_envs
+        self.ep_return, self.ep_eval, self.ep_len = np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.int64)
+
+    # -- state ----------------------------------------------------------------------------------
+    def state_dict(self) -> dict:
+        return {
+            "policy": self.policy.state_dict(),
+            "optimizer": self.opt.state_dict(),
+            "normalizer": self.norm.state_dict(),
+            "scaler": self.scaler.state_dict() if self.scaler else None,
+            "torch_rng": self.gen.get_state(),
+            "global_step": self.global_step,
+            "update_idx": self.update_idx,
+            "ppo_config": self.cfg.to_dict(),
+            # The in-flight episodes, so a resumed run continues them (exactly, when the env
+            # can hand out its simulator state; otherwise its envs restart).
+            "env_state": self.env.get_state()
+            if hasattr(self.env, "get_state") and self.obs is not None
+            else None,
+            "obs": None if self.obs is None else self.obs.copy(),
+            "episode_acc": (self.ep_return.copy(), self.ep_eval.copy(), self.ep_len.copy()),
+        }
+
+    def load_state_dict(self, d: dict) -> None:
+        self.policy.load_state_dict(d["policy"])
+        self.opt.load_state_dict(d["optimizer"])
+        self.norm = RunningNorm.from_state_dict(d["normalizer"])
+        if self.scaler and d.get("scaler"):
+            self.scaler.load_state_dict(d["scaler"])
+        self.gen.set_state(d["torch_rng"])
+        self.global_step, self.update_idx = d["global_step"], d["update_idx"]
+        if d.get("env_state") is not None and hasattr(self.env, "set_state"):
+            self.env.set_state(d["env_state"])
+            self.obs = d["obs"].copy()
+            self.ep_return, self.ep_eval, self.ep_len = (a.copy() for a in d["episode_acc"])
+        else:
+            self.obs = None
+
+    def _reset(self) -> None:
+        # Each update index gets its own env seed, so a resumed run restarts its envs exactly
+        # as an uninterrupted one would have if it had also reset at that update.
+        self.obs = self.env.reset(seed=self.seed * 100_003 + self.update_idx)
+        if self.cfg.normalize_obs and self.update_idx == 0:
+            self.norm.update(self.obs)
+        self.ep_return[:], self.ep_eval[:], self.ep_len[:] = 0, 0, 0
+
+    # -- one iteration --------------------------------------------------------------------------
+    def iterate(self) -> dict:
+        """Collect one rollout and update on it. Returns the metrics row for this update."""
+        if self.obs is None:
+            self._reset()
+        t0 = time.perf_counter()
+        rollout, episodes = self.collect()
+        t1 = time.perf_counter()
+        losses = self.update(rollout)
+        t2 = time.perf_counter()
+        self.update_idx += 1
+        steps = self.cfg.batch_size
+        return {
+            "update": self.update_idx,
+            "steps": self.global_step,
+            "return": float(np.mean(episodes["return"])) if episodes["return"] else float("nan"),
+            "eval_return": float(np.mean(episodes["eval"])) if episodes["eval"] else float("nan"),
+            "episodes": len(episodes["return"]),
+            "steps_per_s": steps / (t2 - t0),
+            "collect_s": t1 - t0,
+            "update_s": t2 - t1,
+            "lr": self.opt.param_groups[0]["lr"],
+            **losses,
+        }
+
+    def collect(self) -> tuple[dict[str, torch.Tensor], dict[str, list]]:
+        """num_steps x num_envs transitions -> rollout tensors [T, N, ...] and finished episodes."""
+        cfg, env, policy = self.cfg, self.env, self.policy
+        T, N = cfg.num_steps, env.num_envs
+        buf = {
+            "obs": torch.zeros(T, N, env.obs_dim),
+            "actions": torch.zeros(T, N, env.act_dim),
+            "logp": torch.zeros(T, N),
+            "rewards": torch.zeros(T, N),
+            "dones": torch.zeros(T, N),
+            "values": torch.zeros(T, N),
+        }
+        raw_obs = np.zeros((T, N, env.obs_dim), dtype=np.float32)
+        episodes: dict[str, list] = {"return": [], "eval": [], "length": []}
+        torch.set_num_threads(cfg.collect_threads)
+        with torch.inference_mode():
+            log_std = policy.log_std
+            std = log_std.exp()
+            for t in range(T):
+                raw_obs[t] = self.obs
+                obs = self._normalize(self.obs)
+                mean = policy.action_mean(obs)
+                action = mean + std * torch.randn(mean.shape, generator=self.gen)
+                buf["obs"][t], buf["actions"][t] = obs, action
+                buf["logp"][t] = gaussian_log_prob(action, mean, log_std)
+                buf["values"][t] = policy.value(obs)
+                self.obs, reward, term, trunc, info = env.step(action.clamp(-1.0, 1.0).numpy())
+                done = np.logical_or(term, trunc)
+                self._track_episodes(reward, info, done, episodes)
+                buf["rewards"][t] = self._bootstrapped_reward(reward, term, trunc, done, info)
+                buf["dones"][t] = torch.as_tensor(done, dtype=torch.float32)
+            last_value = policy.value(self._normalize(self.obs))
+        self.global_step += T * N
+        if cfg.normalize_obs:
+            self.norm.update(raw_obs.reshape(T * N, -1))
+        adv, returns = compute_gae(
+            buf["rewards"], buf["values"], buf["dones"], last_value, cfg.gamma, cfg.gae_lambda
+        )
+        buf["adv"], buf["returns"] = adv, returns
+        return buf, episodes
+
+    def _normalize(self, obs: np.ndarray) -> torch.Tensor:
+        x = torch.as_tensor(obs, dtype=torch.float32)
+        return self.norm(x) if self.cfg.normalize_obs else x
+
+    def _bootstrapped_reward(self, reward, term, trunc, done, info) -> torch.Tensor:
+        """Scaled reward; a truncated (not terminated) episode adds gamma * V(final obs)."""
+        r = self.scaler(reward, done) if self.scaler else np.asarray(reward, dtype=np.float64)
+        r = torch.as_tensor(r, dtype=torch.float32)
+        if np.any(trunc):
+            final = final_observations(info, done)
+            v_final = self.policy.value(self._normalize(final))
+            trunc_of_done = np.asarray(trunc)[done] & ~np.asarray(term)[done]
+            idx = np.flatnonzero(done)[trunc_of_done]
+            r[idx] += self.cfg.gamma * v_final[torch.as_tensor(trunc_of_done)]
+        return r
+
+    def _track_episodes(self, reward, info, done, episodes) -> None:
+        self.ep_return += reward
+        self.ep_eval += info.get("eval_return_term", reward)
+        self.ep_len += 1
+        for i in np.flatnonzero(done):
+            episodes["return"].append(float(self.ep_return[i]))
+            episodes["eval"].append(float(self.ep_eval[i]))
+            episodes["length"].append(int(self.ep_len[i]))
+        self.ep_return[done], self.ep_eval[done], self.ep_len[done] = 0, 0, 0
+
+    def update(self, rollout: dict[str, torch.Tensor]) -> dict:
+        """epochs x minibatches of Adam on the flattened rollout [T*N, ...]."""
+        cfg = self.cfg
+        if cfg.anneal_lr:
+            frac = 1.0 - self.update_idx / cfg.num_updates
+            self.opt.param_groups[0]["lr"] = cfg.lr * max(frac, 0.0)
+        flat = {k: v.reshape(cfg.batch_size, *v.shape[2:]) for k, v in rollout.items()}
+        mb_size = cfg.batch_size // cfg.minibatches
+        torch.set_num_threads(cfg.update_threads)
+        sums: dict[str, float] = {}
+        n = 0
+        for _ in range(cfg.epochs):
+            perm = torch.randperm(cfg.batch_size, generator=self.gen)
+            for start in range(0, mb_size * cfg.minibatches, mb_size):
+                idx = perm[start : start + mb_size]
+                loss, stats = ppo_loss(self.policy, {k: v[idx] for k, v in flat.items()}, cfg)
+                self.opt.zero_grad(set_to_none=True)
+                loss.backward()
+                nn.utils.clip_grad_norm_(self.params, cfg.max_grad_norm)
+                self.opt.step()
+                for k, v in stats.items():
+                    sums[k] = sums.get(k, 0.0) + v
+                n += 1
+        torch.set_num_threads(cfg.collect_threads)
+        out = {k: v / n for k, v in sums.items()}
+        var_y = flat["returns"].var()
+        out["explained_var"] = (
+            float(1 - (flat["returns"] - flat["values"]).var() / var_y) if var_y > 0 else float("nan")
+        )
+        return out
+
+
+def evaluate(env, policy: nn.Module, norm: RunningNorm | None, episodes: int, seed: int = 0) -> dict:
+    """Deterministic (mean-action) returns over `episodes` finished episodes of a batched env."""
+    obs = env.reset(seed=seed)
+    n = env.num_envs
+    ret, ev = np.zeros(n), np.zeros(n)
+    out_ret, out_ev = [], []
+    torch.set_num_threads(1)
+    with torch.inference_mode():
+        while len(out_ret) < episodes:
+            x = torch.as_tensor(obs, dtype=torch.float32)
+            x = norm(x) if norm is not None else x
+            action = policy.action_mean(x).clamp(-1.0, 1.0).numpy()
+            obs, reward, term, trunc, info = env.step(action)
+            ret += reward
+            ev += info.get("eval_return_term", reward)
+            done = np.logical_or(term, trunc)
+            for i in np.flatnonzero(done):
+                out_ret.append(float(ret[i]))
+                out_ev.append(float(ev[i]))
+            ret[done], ev[done] = 0, 0
+    return {
+        "return": float(np.mean(out_ret[:episodes])),
+        "eval_return": float(np.mean(out_ev[:episodes])),
+        "return_std": float(np.std(out_ret[:episodes])),
+        "episodes": episodes,
+    }

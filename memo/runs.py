@@ -1,0 +1,206 @@
+"""Run directories: config, the robot used, atomic checkpoints, metrics (CSV + TensorBoard).
+
+RUN/config.yaml            every setting needed to rebuild the run
+RUN/robot/                 robot.xml, scene.xml, partition.json, spec.yaml (resolved)
+RUN/checkpoints/latest.pt  written atomically (temp file + os.replace); step_<N>.pt milestones
+RUN/checkpoints/policy.json  the network config (PolicyConfig), beside the weights
+RUN/metrics.csv, RUN/tb/   one row per update
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import torch
+import yaml
+
+from memo.errors import RunError
+
+REQUIRED_KEYS = ("policy_config", "policy", "normalizer", "robot")
+
+
+def _atomic_write_bytes(path: Path, write) -> None:
+    """Write via a temp file in the same directory, then rename over `path` (atomic on POSIX)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    _atomic_write_bytes(path, lambda f: f.write(text.encode()))
+
+
+def read_checkpoint(path: Path) -> dict[str, Any]:
+    """Load a memo checkpoint; RunError with the reason if missing, corrupt or foreign."""
+    if not path.is_file():
+        raise RunError(f"no checkpoint at {path}")
+    try:
+        ckpt = torch.load(path, map_location="cpu", weights_only=False)
+    except Exception as err:  # torch raises many types for truncated/garbage files
+        raise RunError(f"{path} is corrupt or not a memo checkpoint ({type(err).__name__}: {err})") from None
+    if not isinstance(ckpt, dict) or any(k not in ckpt for k in REQUIRED_KEYS):
+        raise RunError(
+            f"{path} is not a memo checkpoint (missing {[k for k in REQUIRED_KEYS if k not in (ckpt if isinstance(ckpt, dict) else {})]})"
+        )
+    return ckpt
+
+
+class RunDir:
+    """One run's directory. `open(path, resume)` refuses to clobber an existing run."""
+
+    def __init__(self, path: Path):
+        self.path = Path(path)
+
+    @property
+    def config_path(self) -> Path:
+        return self.path / "config.yaml"
+
+    @property
+    def checkpoints(self) -> Path:
+        return self.path / "checkpoints"
+
+    @property
+    def latest(self) -> Path:
+        return self.checkpoints / "latest.pt"
+
+    @classmethod
+    def open(cls, path: str | Path, resume: bool) -> RunDir:
+        run = cls(Path(path))
+        exists = run.path.exists() and any(run.path.iterdir())
+        if resume:
+            if not run.config_path.is_file():
+                raise RunError(f"--resume: {run.path} holds no run (no config.yaml)")
+            read_checkpoint(run.latest)  # fail now, before touching anything
+        elif exists:
+            raise RunError(
+                f"{run.path} already holds a run; pass --resume to continue it or pick another --out"
+            )
+        run.path.mkdir(parents=True, exist_ok=True)
+        return run
+
+    @classmethod
+    def existing(cls, path: str | Path) -> RunDir:
+        """A finished or running run to read from (expert, pretrained modules, eval)."""
+        run = cls(Path(path))
+        if not run.config_path.is_file():
+            raise RunError(f"{run.path} is not a memo run (no config.yaml)")
+        return run
+
+    # -- config and robot -----------------------------------------------------------------------
+    def write_config(self, config: dict[str, Any]) -> None:
+        atomic_write_text(self.config_path, yaml.safe_dump(config, sort_keys=False))
+
+    def read_config(self) -> dict[str, Any]:
+        try:
+            cfg = yaml.safe_load(self.config_path.read_text())
+        except (OSError, yaml.YAMLError) as err:
+            raise RunError(f"{self.config_path}: unreadable ({err})") from None
+        if not isinstance(cfg, dict):
+            raise RunError(f"{self.config_path}: not a memo config")
+        return cfg
+
+    def write_robot(self, robot) -> None:
+        """Save what was built: robot.xml, scene.xml (when the scene builds), partition, spec."""
+        d = self.path / "robot"
+        d.mkdir(exist_ok=True)
+        atomic_write_text(d / "robot.xml", robot.xml)
+        atomic_write_text(d / "partition.json", robot.partition.to_json())
+        atomic_write_text(
+            d / "spec.yaml", yaml.safe_dump(robot.spec.model_dump(mode="json"), sort_keys=False)
+        )
+        try:
+            from morphogen.build import scene_xml
+
+            atomic_write_text(d / "scene.xml", scene_xml(robot))
+        except Exception:  # the scene is a convenience for viewers; the run does not need it
+            pass
+
+    def partition_dict(self) -> dict | None:
+        p = self.path / "robot" / "partition.json"
+        return json.loads(p.read_text()) if p.is_file() else None
+
+    # -- checkpoints ----------------------------------------------------------------------------
+    def save_checkpoint(self, state: dict[str, Any], milestone: bool = False) -> None:
+        self.checkpoints.mkdir(exist_ok=True)
+        _atomic_write_bytes(self.latest, lambda f: torch.save(state, f))
+        atomic_write_text(
+            self.checkpoints / "policy.json", json.dumps(state["policy_config"], indent=2) + "\n"
+        )
+        if milestone:
+            _atomic_write_bytes(
+                self.checkpoints / f"step_{state.get('global_step', 0):09d}.pt",
+                lambda f: torch.save(state, f),
+            )
+
+    def save_named(self, name: str, state: dict[str, Any]) -> None:
+        self.checkpoints.mkdir(exist_ok=True)
+        _atomic_write_bytes(self.checkpoints / name, lambda f: torch.save(state, f))
+
+    def load_checkpoint(self, name: str = "latest.pt") -> dict[str, Any]:
+        return read_checkpoint(self.checkpoints / name)
+
+    def best_or_latest(self) -> dict[str, Any]:
+        """The policy a downstream stage should use: best.pt when the run kept one."""
+        best = self.checkpoints / "best.pt"
+        return read_checkpoint(best) if best.is_file() else self.load_checkpoint()
+
+
+class Metrics:
+    """metrics.csv (one row per update) + TensorBoard scalars. On resume, rows past the
+    checkpoint's update are dropped so the file reads as one uninterrupted run."""
+
+    def __init__(self, run: RunDir, resume_from_update: int | None = None, key: str = "update"):
+        self.csv_path = run.path / "metrics.csv"
+        self.key = key
+        self.fields: list[str] | None = None
+        if resume_from_update is not None and self.csv_path.is_file():
+            self._truncate(resume_from_update)
+        elif self.csv_path.is_file():
+            self.csv_path.unlink()
+        from torch.utils.tensorboard import SummaryWriter
+
+        self.tb = SummaryWriter(str(run.path / "tb"), purge_step=resume_from_update)
+
+    def _truncate(self, upto: int) -> None:
+        with self.csv_path.open() as f:
+            rows = list(csv.DictReader(f))
+        keep = [r for r in rows if int(float(r[self.key])) <= upto]
+        if rows:
+            self.fields = list(rows[0].keys())
+            text = (
+                ",".join(self.fields)
+                + "\n"
+                + "".join(",".join(r[k] for k in self.fields) + "\n" for r in keep)
+            )
+            atomic_write_text(self.csv_path, text)
+
+    def log(self, row: dict[str, Any]) -> None:
+        new = not self.csv_path.is_file()
+        if self.fields is None:
+            self.fields = list(row)
+        with self.csv_path.open("a", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=self.fields, extrasaction="ignore")
+            if new:
+                w.writeheader()
+            w.writerow(row)
+        step = int(row.get("steps", row.get(self.key, 0)))
+        for k, v in row.items():
+            if isinstance(v, (int, float)) and not (isinstance(v, float) and math.isnan(v)) and k != self.key:
+                self.tb.add_scalar(k, v, step)
+
+    def close(self) -> None:
+        self.tb.close()
