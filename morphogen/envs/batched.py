@@ -85,6 +85,7 @@ class BatchedEnv:
         slide = self.model.jnt_type[self.model.dof_jntid[self.idx.joint_dof]] == mujoco.mjtJoint.mjJNT_SLIDE
         self._noise_scale = np.where(slide, SLIDE_NOISE_SCALE, 1.0) * task.reset_noise
         self.steps = np.zeros(num_envs, dtype=np.int64)
+        self.task_control_dt = self.model.opt.timestep * task.frame_skip  # s per env step
         self._seed(seed)
 
     # -- setup ---------------------------------------------------------------------------------
