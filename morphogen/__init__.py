@@ -4,6 +4,13 @@ The path through the package: `load_robot(path)` -> RobotSpec -> `build(spec)` -
 (MjSpec, robot XML, Partition) -> `make_env(robot, task, num_envs)` (see morphogen.envs).
 """
 
+import os as _os
+
+# MuJoCo picks its OpenGL backend once, when `mujoco` is first imported. Without a display the
+# default (GLFW) cannot render, so choose headless EGL for thumbnails unless told otherwise.
+if not (_os.environ.get("DISPLAY") or _os.environ.get("WAYLAND_DISPLAY")):
+    _os.environ.setdefault("MUJOCO_GL", "egl")
+
 from morphogen.build import BuiltRobot, build  # noqa: F401
 from morphogen.envs import make_env  # noqa: F401
 from morphogen.errors import BuildError, SpecError  # noqa: F401
