@@ -1,0 +1,182 @@
+"""`morphogen` command line: build, validate, diff, view. Parses arguments, calls the library.
+
+Errors in specs or builds print one line per problem (`file: field: message`) and exit 2.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from morphogen import build_file
+from morphogen.build import BuiltRobot
+from morphogen.build.check import simulation_problems
+from morphogen.errors import BuildError, MorphogenError, Problem
+from morphogen.output import Extras, write_robot
+from morphogen.report import diff, summarize
+
+EXIT_INVALID = 2  # a spec or build problem (typer uses 2 for usage errors too)
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, help=__doc__)
+# Piped output gets 120 columns rather than rich's 80, so tables stay readable in logs.
+out = Console(highlight=False, width=None if sys.stdout.isatty() else 120)
+
+
+def _report(problems: list[Problem]) -> None:
+    """One problem per line on stderr, never wrapped, so each line can be grepped whole."""
+    for problem in problems:
+        print(str(problem), file=sys.stderr)
+
+
+def _load(path: Path, check: bool) -> BuiltRobot:
+    """build_file, plus (if `check`) a short random-control run that must stay warning-free."""
+    robot = build_file(path)
+    if check:
+        found = simulation_problems(robot)
+        if found:
+            raise BuildError([Problem(str(path), "", f"unstable in simulation: {p}") for p in found])
+    return robot
+
+
+@app.command("build")
+def build_cmd(
+    robots: list[Path] = typer.Argument(..., help="Robot YAML files, e.g. robots/*.yaml"),
+    out_dir: Path = typer.Option(Path("out"), "--out", "-o", help="Writes OUT/<robot name>/"),
+    urdf: bool = typer.Option(False, "--urdf", help="Also write robot.urdf (yourdfpy)"),
+    mesh: bool = typer.Option(False, "--mesh", help="Also write robot.glb, the rest pose (trimesh)"),
+    render: bool = typer.Option(False, "--render", help="Also write robot.png, an offscreen thumbnail"),
+    check: bool = typer.Option(True, help="Simulate 1 s of random control and refuse unstable designs"),
+) -> None:
+    """Build robots and write robot.xml, scene.xml, partition.json and spec.yaml for each."""
+    built, failed = [], False
+    for path in robots:
+        try:
+            robot = _load(path, check)
+            folder = write_robot(robot, out_dir, Extras(urdf=urdf, mesh=mesh, render=render))
+            built.append((robot, folder))
+        except MorphogenError as error:
+            _report(error.problems)
+            failed = True
+    if built:
+        out.print(_summary_table(built))
+    if failed:
+        raise typer.Exit(EXIT_INVALID)
+
+
+@app.command()
+def validate(
+    files: list[Path] = typer.Argument(..., help="Robot YAML files"),
+    check: bool = typer.Option(True, help="Also simulate 1 s of random control"),
+) -> None:
+    """Check robot files (schema, extends, module types, MuJoCo compile); report every problem."""
+    problems: list[Problem] = []
+    for path in files:
+        try:
+            _load(path, check)
+            out.print(f"ok  {path}")
+        except MorphogenError as error:
+            problems += error.problems
+    _report(problems)
+    if problems:
+        raise typer.Exit(EXIT_INVALID)
+
+
+@app.command()
+def summary(robots: list[Path] = typer.Argument(..., help="Robot YAML files")) -> None:
+    """Build robots in memory (nothing written) and print a summary of each."""
+    built, failed = [], False
+    for path in robots:
+        try:
+            built.append((build_file(path), None))
+        except MorphogenError as error:
+            _report(error.problems)
+            failed = True
+    if built:
+        out.print(_summary_table(built))
+    if failed:
+        raise typer.Exit(EXIT_INVALID)
+
+
+@app.command("diff")
+def diff_cmd(
+    a: Path = typer.Argument(..., help="First robot YAML"), b: Path = typer.Argument(..., help="Second")
+) -> None:
+    """Which module types two designs share (so which controllers transfer) and what differs."""
+    try:
+        result = diff(build_file(a), build_file(b))
+    except MorphogenError as error:
+        _report(error.problems)
+        raise typer.Exit(EXIT_INVALID) from None
+    table = Table(title=f"module types: {result.a} vs {result.b}")
+    for column in ("type", result.a, result.b, "transfer"):
+        table.add_column(column)
+    for type_name, (n_a, n_b) in result.counts.items():
+        table.add_row(type_name, str(n_a), str(n_b), _transfer_note(result, type_name))
+    out.print(table)
+    for field, (value_a, value_b) in result.fields.items():
+        out.print(f"{field}: {_brief(value_a, result.a)} -> {_brief(value_b, result.b)}", markup=False)
+    if not result.fields:
+        out.print("the specs are identical")
+
+
+def _brief(value, robot: str) -> str:
+    if value is None:
+        return f"(not in {robot})"
+    return "{...}" if isinstance(value, dict) else repr(value)
+
+
+def _transfer_note(result, type_name: str) -> str:
+    if type_name in result.transferable:
+        return "yes (same joint slots)"
+    if type_name in result.incompatible:
+        slots_a, slots_b = result.incompatible[type_name]
+        return f"no: slots {list(slots_a)} vs {list(slots_b)}"
+    return f"only in {result.a if type_name in result.only_a else result.b}"
+
+
+@app.command()
+def view(robot: Path = typer.Argument(..., help="Robot YAML file")) -> None:
+    """Open MuJoCo's interactive viewer on the robot's scene (needs a display)."""
+    if sys.platform.startswith("linux") and not (
+        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+    ):
+        print(
+            "no display (DISPLAY / WAYLAND_DISPLAY unset): cannot open the viewer; try `morphogen build --render`",
+            file=sys.stderr,
+        )
+        raise typer.Exit(1)
+    try:
+        built = build_file(robot)
+    except MorphogenError as error:
+        _report(error.problems)
+        raise typer.Exit(EXIT_INVALID) from None
+    import mujoco.viewer
+
+    from morphogen.build import build_scene
+
+    model = build_scene(built)
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    mujoco.viewer.launch(model, data)
+
+
+def _summary_table(built: list[tuple[BuiltRobot, Path | None]]) -> Table:
+    table = Table(title="robots")
+    for column in ("robot", "kind", "modules per type", "joints", "actuators", "mass (kg)", "written to"):
+        table.add_column(column)
+    for robot, folder in built:
+        s = summarize(robot)
+        modules = ", ".join(f"{t} x{n}" for t, n in s.modules.items())
+        table.add_row(
+            s.name, s.kind, modules, str(s.joints), str(s.actuators), f"{s.mass:.2f}", str(folder or "-")
+        )
+    return table
+
+
+if __name__ == "__main__":
+    app()
