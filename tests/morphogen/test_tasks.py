@@ -1,0 +1,109 @@
+"""Every shipped robot runs every task it fits; task selection, task YAML, terrains, success."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from _envs_common import built, robot_task_pairs
+
+from morphogen.build.terrain import terrain_profile
+from morphogen.envs import make_env
+from morphogen.errors import SpecError
+from morphogen.tasks import TASKS, GraspTask, LocomotionTask, get_task, load_task
+
+
+@pytest.mark.parametrize(("robot", "task"), robot_task_pairs())
+def test_full_episode_random_actions(robot, task):
+    env = make_env(built(robot), task, num_envs=2, seed=1)
+    obs = env.reset()
+    assert obs.shape == (2, env.obs_dim) and obs.dtype == np.float32
+    rng = np.random.default_rng(0)
+    age = np.zeros(2, dtype=int)  # control steps into each env's current episode
+    for _ in range(env.config.episode_steps + 1):
+        obs, reward, terminated, truncated, info = env.step(rng.uniform(-1, 1, (2, env.act_dim)))
+        age += 1
+        assert np.isfinite(obs).all() and np.isfinite(reward).all()
+        terms = info["reward_terms"]
+        np.testing.assert_allclose(reward, sum(terms.values()), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(info["eval_return_term"], reward - terms["action_penalty"], atol=1e-12)
+        np.testing.assert_array_equal(truncated, age == env.config.episode_steps)
+        if (terminated | truncated).any():
+            assert np.isfinite(info["final_obs"]).all()
+        age[terminated | truncated] = 0
+    assert (age < env.config.episode_steps).all(), "every episode ended by its length"
+
+
+def test_unknown_task_lists_valid_names():
+    with pytest.raises(ValueError, match="locomotion-gap") as err:
+        get_task("locomotion-lava")
+    assert "grasp-cube" in str(err.value)
+
+
+def test_task_that_does_not_fit_the_robot():
+    with pytest.raises(ValueError, match="claw"):
+        make_env(built("centipede-6"), "grasp-cube", num_envs=1)
+    with pytest.raises(ValueError, match="walker"):
+        make_env(built("claw-4"), "locomotion-frozen", num_envs=1)
+
+
+def test_task_yaml_extends_and_forbids_extra(tmp_path):
+    path = tmp_path / "short.yaml"
+    path.write_text("extends: locomotion-ridged\nepisode_steps: 16\nterrain_seed: 3\n")
+    task = load_task(path)
+    assert isinstance(task, LocomotionTask) and task.terrain == "ridged" and task.episode_steps == 16
+    assert get_task(str(path)) == task
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("kind: grasp\nobject: cube\nlift_hieght: 1\n")
+    with pytest.raises(SpecError, match="lift_hieght"):
+        load_task(bad)
+
+
+def test_named_tasks_are_the_documented_ones():
+    assert {
+        "locomotion-frozen",
+        "locomotion-ridged",
+        "locomotion-gap",
+        "locomotion-stepped",
+        "grasp-cube",
+        "grasp-sphere",
+    } <= set(TASKS)
+    assert TASKS["locomotion-frozen"].friction < TASKS["locomotion-ridged"].friction
+
+
+@pytest.mark.parametrize("kind", ["ridged", "gap", "stepped"])
+def test_terrain_seeded_and_flat_at_start(kind):
+    x, z1 = terrain_profile(kind, seed=0)
+    _, z2 = terrain_profile(kind, seed=0)
+    _, z3 = terrain_profile(kind, seed=1)
+    np.testing.assert_array_equal(z1, z2)
+    assert not np.array_equal(z1, z3)
+    assert np.all(z1[x < 0.5] == 0) and np.ptp(z1) > 0.01
+
+
+def test_frozen_floor_is_slippery():
+    model = make_env(built("centipede-6"), "locomotion-frozen", num_envs=1).model
+    floor = model.geom("floor")
+    assert floor.friction[0] == pytest.approx(0.3) and floor.priority[0] > 0
+
+
+@pytest.mark.parametrize("task", ["grasp-cube", "grasp-sphere"])
+def test_claw_doing_nothing_never_succeeds(task):
+    env = make_env(built("claw-4"), task, num_envs=4, seed=0)
+    env.reset()
+    for _ in range(env.config.episode_steps):
+        _, _, terminated, truncated, info = env.step(np.zeros((4, env.act_dim)))
+    assert truncated.all() and not info["success"].any()
+    assert (info["reward_terms"]["lift"] == 0).all()
+
+
+def test_lifted_object_counts_as_success():
+    env = make_env(built("claw-4"), GraspTask(name="t", episode_steps=3), num_envs=2)
+    env.reset()
+    obj = env.model.body("object")
+    qpos_adr = env.model.jnt_qposadr[obj.jntadr[0]]
+    env.sim.qpos[0, qpos_adr + 2] += 0.5  # teleport env 0's object high above the table
+    env.sim.qvel[0, :] = 0
+    env.batch.forward()
+    _, _, _, _, info = env.step(np.zeros((2, env.act_dim)))
+    assert info["success"][0] and not info["success"][1]
+    assert info["reward_terms"]["lift"][0] == pytest.approx(env.config.lift_weight)
