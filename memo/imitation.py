@@ -1,0 +1,275 @@
+"""`memo imitate`: distil an expert into a modular policy by DAgger with noise injection.
+
+Each iteration rolls out the current modular policy (the expert in the first), relabels every
+visited state with the expert's deterministic action, adds it to the dataset and trains one
+epoch of Adam on the NLL of the expert action under the modular policy, with Gaussian noise of
+`noise_std` on the master output. The model with the best NLL on a held-out set of expert
+trajectories (evaluated without noise) is kept as checkpoints/best.pt.
+Ablations: `noise_std=0` (no noise); `penalty="l1"|"l2"` on the master signal instead.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from memo.envs import load_robot, make_env
+from memo.errors import RunError
+from memo.networks import PolicyConfig, build_policy
+from memo.normalize import RunningNorm
+from memo.ppo import gaussian_log_prob
+from memo.progress import Progress
+from memo.runs import Metrics, RunDir
+from memo.train import NetConfig, policy_config
+
+
+@dataclass
+class ImitationConfig:
+    """DAgger settings; defaults are the paper's locomotion values where it gives them."""
+
+    iterations: int = 175
+    num_envs: int = 8
+    steps_per_iter: int = 256  # steps per env per DAgger rollout
+    lr: float = 2e-3  # 7e-3 for the claw
+    batch_size: int = 1024  # 512 for the claw
+    noise_std: float = 1.0  # std of the Gaussian added to the master output (0 = off)
+    penalty: str = "none"  # none | l1 | l2 on the master output (ablations)
+    penalty_coef: float = 1e-3
+    val_episodes: int = 50  # held-out expert episodes (paper: 500)
+    stochastic_rollouts: bool = True  # sample from the student when it acts
+    net: NetConfig = field(default_factory=NetConfig)
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["net"]["hidden"], d["net"]["module_hidden"] = list(self.net.hidden), list(self.net.module_hidden)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> ImitationConfig:
+        d = dict(d)
+        net = dict(d["net"])
+        net["hidden"], net["module_hidden"] = tuple(net["hidden"]), tuple(net["module_hidden"])
+        d["net"] = NetConfig(**net)
+        return cls(**d)
+
+
+# -- the loss ------------------------------------------------------------------------------------
+def imitation_loss(student, obs, labels, cfg: ImitationConfig, gen: torch.Generator | None) -> torch.Tensor:
+    """NLL of expert actions labels [B, A] under the student at obs [B, obs_dim], with noise
+    on the master output and the optional L1/L2 master-signal penalty. Scalar."""
+    mean, master = student.action_mean(obs, noise_std=cfg.noise_std, generator=gen, return_master=True)
+    loss = -gaussian_log_prob(labels, mean, student.log_std).mean()
+    if cfg.penalty == "l1":
+        loss = loss + cfg.penalty_coef * master.abs().sum(-1).mean()
+    elif cfg.penalty == "l2":
+        loss = loss + cfg.penalty_coef * master.pow(2).sum(-1).mean()
+    return loss
+
+
+@torch.no_grad()
+def nll(student, obs: torch.Tensor, labels: torch.Tensor, batch: int = 4096) -> float:
+    """Mean noise-free NLL over a dataset [M, ...]."""
+    total = 0.0
+    for i in range(0, len(obs), batch):
+        mean = student.action_mean(obs[i : i + batch])
+        total += -gaussian_log_prob(labels[i : i + batch], mean, student.log_std).sum().item()
+    return total / max(len(obs), 1)
+
+
+def train_epoch(student, opt, obs, labels, cfg: ImitationConfig, gen: torch.Generator) -> float:
+    """One shuffled pass of Adam over the aggregated dataset. Returns the mean loss."""
+    perm = torch.randperm(len(obs), generator=gen)
+    losses = []
+    for i in range(0, len(obs), cfg.batch_size):
+        idx = perm[i : i + cfg.batch_size]
+        loss = imitation_loss(student, obs[idx], labels[idx], cfg, gen)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+        losses.append(loss.item())
+    return float(np.mean(losses))
+
+
+# -- rollouts ------------------------------------------------------------------------------------
+@torch.inference_mode()
+def rollout(
+    env, actor, norm: RunningNorm, steps: int, gen: torch.Generator, stochastic: bool, obs: np.ndarray
+):
+    """steps x num_envs transitions by `actor`; returns normalised obs [steps*N, obs_dim],
+    finished-episode eval returns, and the env's next obs (rollouts continue across iterations)."""
+    seen, returns = [], []
+    acc = np.zeros(env.num_envs)
+    for _ in range(steps):
+        x = norm(torch.as_tensor(obs))
+        mean = actor.action_mean(x)
+        a = mean + actor.log_std.exp() * torch.randn(mean.shape, generator=gen) if stochastic else mean
+        seen.append(x)
+        obs, reward, term, trunc, info = env.step(a.clamp(-1, 1).numpy())
+        acc += info.get("eval_return_term", reward)
+        done = np.logical_or(term, trunc)
+        returns.extend(acc[done].tolist())
+        acc[done] = 0
+    return torch.cat(seen), returns, obs
+
+
+@torch.inference_mode()
+def expert_dataset(env, expert, norm, episodes: int, seed: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """Deterministic expert trajectories: (normalised obs [M, obs_dim], actions [M, A])."""
+    obs = env.reset(seed=seed)
+    xs, done_count = [], 0
+    while done_count < episodes:
+        x = norm(torch.as_tensor(obs))
+        xs.append(x)
+        obs, _, term, trunc, _ = env.step(expert.action_mean(x).clamp(-1, 1).numpy())
+        done_count += int(np.logical_or(term, trunc).sum())
+    x = torch.cat(xs)
+    return x, expert.action_mean(x).clamp(-1, 1)
+
+
+# -- the stage -----------------------------------------------------------------------------------
+def load_expert(expert_dir: str | Path):
+    """(expert policy, normaliser, expert run config, checkpoint) from a `memo train` run."""
+    src = RunDir.existing(expert_dir)
+    ckpt = src.best_or_latest()
+    expert = build_policy(PolicyConfig.from_dict(ckpt["policy_config"]))
+    expert.load_state_dict(ckpt["policy"])
+    return expert.eval(), RunningNorm.from_state_dict(ckpt["normalizer"]), src.read_config(), ckpt
+
+
+def imitate(
+    expert_dir, out, cfg: ImitationConfig, seed: int = 0, resume: bool = False, show_progress: bool = True
+) -> RunDir:
+    expert, norm, ecfg, eckpt = load_expert(expert_dir)
+    robot = load_robot(ecfg["robot"])
+    if robot.partition.to_dict() != eckpt["robot"]["partition"]:
+        raise RunError(
+            f"{ecfg['robot']} no longer builds the robot the expert in {expert_dir} was trained on"
+        )
+    run = RunDir.open(out, resume)
+    if resume:
+        stored = run.read_config()
+        cfg, seed = ImitationConfig.from_dict(stored["imitation"]), stored["seed"]
+    env = make_env(robot, ecfg["task"], cfg.num_envs, seed, ecfg.get("env_options"))
+    pcfg = policy_config("modular", env, cfg.net)
+    student = build_policy(pcfg)
+    opt = torch.optim.Adam(student.parameters(), lr=cfg.lr)
+    gen = torch.Generator().manual_seed(seed)
+    start, best = 0, math.inf
+    data_dir = run.path / "dagger"
+    if resume:
+        ck = run.load_checkpoint()
+        student.load_state_dict(ck["policy"])
+        opt.load_state_dict(ck["optimizer"])
+        gen.set_state(ck["torch_rng"])
+        start, best = ck["iteration"], ck["best_val_nll"]
+    else:
+        run.write_config(
+            {
+                "stage": "imitate",
+                "expert": str(expert_dir),
+                "robot": ecfg["robot"],
+                "robot_name": robot.name,
+                "family": robot.spec.kind,
+                "task": ecfg["task"],
+                "policy": "modular",
+                "seed": seed,
+                "env_options": ecfg.get("env_options", {}),
+                "imitation": cfg.to_dict(),
+            }
+        )
+        run.write_robot(robot)
+    torch.set_num_threads(1)
+    val_obs, val_act = expert_dataset(
+        make_env(robot, ecfg["task"], cfg.num_envs, seed + 7_919, ecfg.get("env_options")),
+        expert,
+        norm,
+        cfg.val_episodes,
+        seed + 7_919,
+    )
+    obs_chunks, label_chunks = _load_chunks(data_dir, start)
+    env_obs = env.reset(seed=seed + start)
+
+    def state(it: int, best_val: float) -> dict:
+        return {
+            "policy_config": pcfg.to_dict(),
+            "policy": student.state_dict(),
+            "optimizer": opt.state_dict(),
+            "normalizer": norm.state_dict(),
+            "torch_rng": gen.get_state(),
+            "iteration": it,
+            "best_val_nll": best_val,
+            "global_step": it * cfg.steps_per_iter * cfg.num_envs,
+            "robot": {"name": robot.name, "family": robot.spec.kind, "partition": robot.partition.to_dict()},
+            "task": ecfg["task"],
+        }
+
+    metrics = Metrics(run, resume_from_update=start if resume else None, key="iteration")
+    try:
+        with Progress(
+            f"imitate {robot.name}", total=cfg.iterations, done=start, enabled=show_progress
+        ) as bar:
+            for it in range(start, cfg.iterations):
+                t0 = time.perf_counter()
+                actor = expert if it == 0 else student
+                x, returns, env_obs = rollout(
+                    env, actor, norm, cfg.steps_per_iter, gen, cfg.stochastic_rollouts and it > 0, env_obs
+                )
+                with torch.no_grad():
+                    y = expert.action_mean(x).clamp(-1, 1)
+                _save_chunk(data_dir, it, x, y)
+                obs_chunks.append(x)
+                label_chunks.append(y)
+                torch.set_num_threads(2)
+                train_nll = train_epoch(
+                    student, opt, torch.cat(obs_chunks), torch.cat(label_chunks), cfg, gen
+                )
+                val = nll(student, val_obs, val_act)
+                torch.set_num_threads(1)
+                improved = val < best
+                best = min(best, val)
+                if improved:
+                    run.save_named("best.pt", state(it + 1, best))
+                run.save_checkpoint(state(it + 1, best))
+                row = {
+                    "iteration": it + 1,
+                    "steps": (it + 1) * cfg.steps_per_iter * cfg.num_envs,
+                    "dataset": sum(len(c) for c in obs_chunks),
+                    "train_loss": train_nll,
+                    "val_nll": val,
+                    "best_val_nll": best,
+                    "eval_return": float(np.mean(returns)) if returns else float("nan"),
+                    "actor": "expert" if it == 0 else "student",
+                    "seconds": time.perf_counter() - t0,
+                }
+                metrics.log(row)
+                bar.update(it + 1, row)
+    finally:
+        metrics.close()
+    return run
+
+
+def _save_chunk(d: Path, it: int, x: torch.Tensor, y: torch.Tensor) -> None:
+    from memo.runs import _atomic_write_bytes
+
+    d.mkdir(exist_ok=True)
+    _atomic_write_bytes(
+        d / f"iter_{it:04d}.pt", lambda f: torch.save({"obs": x.clone(), "labels": y.clone()}, f)
+    )
+
+
+def _load_chunks(d: Path, upto: int) -> tuple[list, list]:
+    """The aggregated DAgger data of iterations < upto (resume)."""
+    xs, ys = [], []
+    for it in range(upto):
+        p = d / f"iter_{it:04d}.pt"
+        if not p.is_file():
+            raise RunError(f"--resume: {p} is missing; the DAgger dataset cannot be rebuilt")
+        c = torch.load(p, weights_only=True)
+        xs.append(c["obs"])
+        ys.append(c["labels"])
+    return xs, ys
