@@ -1,0 +1,91 @@
+"""Every shipped robot: builds, compiles, simulates cleanly, partitions correctly, is deterministic."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+from _robots_common import built, every_robot
+
+from morphogen import build, load_robot
+from morphogen.build import build_scene
+from morphogen.build.check import simulate
+
+
+def assert_invariants(robot) -> None:
+    """What every built robot must satisfy, shipped or generated."""
+    model, part = robot.model, robot.partition
+    actuated = [model.joint(int(model.actuator_trnid[a, 0])).name for a in range(model.nu)]
+    assert sorted(part.joints) == sorted(actuated), "each actuated joint in exactly one module"
+    assert len(part.joints) == len(set(part.joints))
+    for module in part.modules:
+        slots = tuple(j.rsplit("/", 1)[-1] for j in module.joints)
+        assert slots == part.types[module.type], f"{module.name} does not follow its type's slots"
+        assert module.actuators == module.joints
+        assert all(model.body(b).id > 0 for b in module.bodies)
+    kinds = {}
+    for module in part.modules:
+        signature = tuple(int(model.joint(j).type[0]) for j in module.joints)
+        assert kinds.setdefault(module.type, signature) == signature, (
+            f"type {module.type} differs in joint kinds"
+        )
+    assert model.body(part.root_body).id > 0
+    part.check_against(model)
+    assert part.indices(model).actuator.shape == (model.nu,)
+
+
+@every_robot
+def test_invariants(path):
+    robot = built(path)
+    assert_invariants(robot)
+
+
+@every_robot
+def test_simulates_2s_random_control_without_warning_or_nan(path):
+    robot = built(path)
+    model, data = simulate(robot, 2.0, np.random.default_rng(0))
+    assert [int(w.number) for w in data.warning] == [0] * len(data.warning)
+    assert np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))
+    assert data.time == pytest.approx(2.0, abs=model.opt.timestep)
+
+
+@every_robot
+def test_home_key_rests_inside_joint_limits(path):
+    robot = built(path)
+    model = build_scene(robot)
+    qpos = model.key("home").qpos
+    for j in range(model.njnt):
+        if model.jnt_limited[j]:
+            lo, hi = model.jnt_range[j]
+            assert lo <= qpos[model.jnt_qposadr[j]] <= hi
+
+
+@every_robot
+def test_same_spec_gives_byte_identical_xml(path):
+    spec = load_robot(path)
+    assert build(spec).xml == build(spec).xml
+    assert build(spec).partition.to_json() == build(load_robot(path)).partition.to_json()
+
+
+@every_robot
+def test_xml_reloads_to_same_model(path):
+    robot = built(path)
+    again = mujoco.MjModel.from_xml_string(robot.xml)
+    for size in ("nq", "nv", "nu", "nbody", "ngeom", "nkey"):
+        assert getattr(again, size) == getattr(robot.model, size)
+    assert again.body_mass.sum() == pytest.approx(robot.model.body_mass.sum())
+
+
+@every_robot
+def test_names_are_namespaced_by_module(path):
+    robot = built(path)
+    for module in robot.partition.modules:
+        assert all(j.startswith(module.name + "/") for j in module.joints)
+
+
+@every_robot
+def test_partition_json_round_trips(path):
+    robot = built(path)
+    from morphogen.partition import Partition
+
+    assert Partition.from_dict(robot.partition.to_dict()) == robot.partition
