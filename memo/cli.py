@@ -275,5 +275,10 @@ def eval_(
     )
 
 
+from memo.experiments.cli import app as experiment_app  # noqa: E402
+
+app.add_typer(experiment_app, name="experiment")
+
+
 if __name__ == "__main__":
     app()

@@ -1,0 +1,146 @@
+"""Tiny-budget end-to-end runs of every CLI command, and the bad-input paths."""
+
+import pytest
+from typer.testing import CliRunner
+
+from memo.cli import app
+
+R = "robots/centipede-4.yaml"
+TINY = ["--num-envs", "2", "--num-steps", "64", "--minibatches", "2", "--epochs", "1", "--quiet"]
+
+
+def run(*args):
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    d = tmp_path_factory.mktemp("runs")
+    r = run("train", R, "--steps", 256, "--out", d / "expert", *TINY)
+    assert r.exit_code == 0, r.output
+    r = run(
+        "imitate",
+        "--expert",
+        d / "expert",
+        "--out",
+        d / "memo",
+        "--iterations",
+        2,
+        "--steps-per-iter",
+        32,
+        "--num-envs",
+        2,
+        "--val-episodes",
+        2,
+        "--quiet",
+    )
+    assert r.exit_code == 0, r.output
+    return d
+
+
+def test_train_imitate_transfer_eval_resume(runs):
+    d = runs
+    assert (d / "expert/checkpoints/latest.pt").is_file() and (d / "expert/robot/partition.json").is_file()
+    assert (d / "memo/checkpoints/best.pt").is_file()
+    r = run(
+        "transfer",
+        "--from",
+        d / "memo",
+        "--to",
+        "robots/centipede-6.yaml",
+        "--steps",
+        128,
+        "--out",
+        d / "t",
+        *TINY,
+    )
+    assert r.exit_code == 0, r.output
+    r = run("eval", d / "t", "--episodes", 2)
+    assert r.exit_code == 0 and "return" in r.output, r.output
+    lines = (d / "expert/metrics.csv").read_text().splitlines()
+    r = run("train", R, "--steps", 512, "--out", d / "expert", "--resume", *TINY)
+    assert r.exit_code == 0, r.output
+    after = (d / "expert/metrics.csv").read_text().splitlines()
+    assert len(after) == len(lines) + 2 and after[: len(lines)] == lines
+
+
+def test_pretrain(tmp_path):
+    r = run(
+        "pretrain",
+        R,
+        "--out",
+        tmp_path / "p",
+        "--steps",
+        128,
+        "--num-envs",
+        2,
+        "--num-steps",
+        64,
+        "--minibatches",
+        2,
+        "--iterations",
+        1,
+        "--steps-per-iter",
+        16,
+        "--val-episodes",
+        2,
+        "--quiet",
+    )
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "p/expert/config.yaml").is_file() and (
+        tmp_path / "p/memo/checkpoints/best.pt"
+    ).is_file()
+
+
+def test_bad_inputs_fail_cleanly_and_touch_nothing(runs, tmp_path):
+    d = runs
+    snapshot = {p: p.read_bytes() for p in (d / "expert").rglob("*") if p.is_file()}
+    cases = [
+        (["train", R, "--out", d / "expert", *TINY], "already holds a run"),
+        (["train", "robots/worm-6.yaml", "--out", d / "expert", "--resume", *TINY], "centipede run"),
+        (["train", "robots/centipede-6.yaml", "--out", d / "expert", "--resume", *TINY], "partition"),
+        (["train", R, "--task", "swim", "--out", tmp_path / "x", *TINY], "unknown task"),
+        (["transfer", "--from", d / "expert", "--to", R, "--out", tmp_path / "y", *TINY], "mlp policy"),
+        (["eval", tmp_path / "nothing"], "not a memo run"),
+    ]
+    for args, message in cases:
+        r = run(*args)
+        assert r.exit_code != 0 and message in r.output, (args, r.output)
+    assert {p: p.read_bytes() for p in (d / "expert").rglob("*") if p.is_file()} == snapshot
+
+
+def test_corrupt_checkpoint(runs, tmp_path):
+    import shutil
+
+    copy = tmp_path / "copy"
+    shutil.copytree(runs / "memo", copy)
+    (copy / "checkpoints/best.pt").write_bytes(b"not a checkpoint")
+    r = run("eval", copy)
+    assert r.exit_code != 0 and "corrupt" in r.output, r.output
+    (copy / "checkpoints/best.pt").unlink()
+    (copy / "checkpoints/latest.pt").unlink()
+    r = run("transfer", "--from", copy, "--to", R, "--out", tmp_path / "z", *TINY)
+    assert r.exit_code != 0 and "no checkpoint" in r.output, r.output
+
+
+def test_missing_type_cli_error(tmp_path):
+    r = run(
+        "train", "robots/worm-6.yaml", "--policy", "modular", "--steps", 128, "--out", tmp_path / "w", *TINY
+    )
+    assert r.exit_code == 0, r.output
+    r = run("transfer", "--from", tmp_path / "w", "--to", R, "--out", tmp_path / "t", *TINY)
+    assert r.exit_code != 0 and "--train-missing" in r.output, r.output
+    r = run(
+        "transfer",
+        "--from",
+        tmp_path / "w",
+        "--to",
+        R,
+        "--out",
+        tmp_path / "t",
+        "--train-missing",
+        "--steps",
+        128,
+        *TINY,
+    )
+    assert r.exit_code == 0, r.output
