@@ -154,11 +154,13 @@ class BatchedEnv:
     def _observe(self) -> np.ndarray:
         """float32 [N, obs_dim]: global part then each joint's 14-dim local part."""
         sim, idx = self.sim, self.idx
-        rot = sim.xmat[:, idx.root_body].reshape(-1, 3, 3)
+        rot_t = sim.xmat[:, idx.root_body].reshape(-1, 1, 3, 3).transpose(0, 1, 3, 2)  # R_root^T
         pos = sim.xpos[:, idx.root_body]
         body_rot = sim.xmat[:, idx.joint_body].reshape(self.num_envs, -1, 3, 3)
-        rel_rot = np.einsum("nji,nkjl->nkil", rot, body_rot).reshape(self.num_envs, -1, 9)
-        rel_pos = np.einsum("nji,nkj->nki", rot, sim.xpos[:, idx.joint_body] - pos[:, None])
+        rel_rot = (rot_t @ body_rot).reshape(self.num_envs, -1, 9)  # matmul beats einsum here
+        rel_pos = (rot_t[:, 0] @ (sim.xpos[:, idx.joint_body] - pos[:, None]).transpose(0, 2, 1)).transpose(
+            0, 2, 1
+        )
         vel = sim.qvel[:, idx.joint_dof]
         if self.options.drop_joint_velocities:
             vel = np.zeros_like(vel)
