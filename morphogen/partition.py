@@ -8,6 +8,7 @@ after compile (`Partition.indices`), never recomputed ad hoc.
 from __future__ import annotations
 
 import json
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -58,7 +59,7 @@ class Partition:
     def check_against(self, model: mujoco.MjModel) -> None:
         """Raise ValueError unless every actuated joint of `model` is in exactly one module."""
         names = self.joints
-        dupes = sorted({n for n in names if names.count(n) > 1})
+        dupes = sorted(n for n, count in Counter(names).items() if count > 1)
         if dupes:
             raise ValueError(f"joints in more than one module: {dupes}")
         actuated = {model.joint(int(model.actuator_trnid[i, 0])).name for i in range(model.nu)}

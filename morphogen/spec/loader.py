@@ -18,6 +18,9 @@ from pydantic import BaseModel, ValidationError
 from morphogen.errors import Problem, SpecError
 from morphogen.spec.robots import ROBOT_ADAPTER, ROBOT_CLASSES, RobotSpec, structural_problems
 
+# libyaml's loader when present: the pure-Python one is a fifth of the whole build time.
+_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
 Loc = tuple[str, ...]
 Origins = dict[Loc, str]
 """Key path (('leg', 'links')) -> the file that wrote it; later files in a chain win."""
@@ -42,7 +45,7 @@ def _read_mapping(path: Path) -> dict[str, Any]:
     except (IsADirectoryError, PermissionError, UnicodeDecodeError) as err:
         raise SpecError.single(path, "", f"cannot be read: {err}") from None
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_YAML_LOADER)
     except yaml.YAMLError as err:
         raise SpecError.single(path, "", f"not valid YAML: {err}") from None
     if not isinstance(data, dict):
