@@ -224,7 +224,7 @@ def imitate(
                 _save_chunk(data_dir, it, x, y)
                 obs_chunks.append(x)
                 label_chunks.append(y)
-                torch.set_num_threads(2)
+                torch.set_num_threads(1)  # 2 threads collapse under CPU contention (docs/MEMO.md)
                 train_nll = train_epoch(
                     student, opt, torch.cat(obs_chunks), torch.cat(label_chunks), cfg, gen
                 )

@@ -42,7 +42,7 @@ class PPOConfig:
     normalize_obs: bool = True  # running mean/std of observations, stored with the checkpoint
     scale_reward: bool = True  # divide rewards by the running std of the discounted return
     collect_threads: int = 1  # torch threads while stepping: more spin against MuJoCo's threads
-    update_threads: int = 2
+    update_threads: int = 1  # 2 was 50x slower on a loaded shared machine (OpenMP spin); see docs
 
     @property
     def batch_size(self) -> int:
