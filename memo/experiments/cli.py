@@ -1,0 +1,72 @@
+"""`memo experiment run|report`: parses arguments and calls memo.experiments."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+from rich.console import Console
+
+from memo.errors import RunError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, help="The structure-transfer comparison.")
+console = Console(stderr=True)
+
+SCALE = typer.Option("smoke", help="smoke | cpu | paper (budgets named in the spec)")
+ROOT = typer.Option(None, help="where runs go (default runs/experiments/<name>/<scale>)")
+
+
+def _root(spec, scale: str, root: Path | None) -> Path:
+    return root if root is not None else Path("runs/experiments") / spec.name / scale
+
+
+@app.command()
+def run(
+    spec_path: Path = typer.Argument(..., help="experiment YAML (experiments/*.yaml)"),
+    scale: str = SCALE,
+    root: Path = ROOT,
+    address: str = typer.Option(None, help="address of an existing Ray cluster (default: start a local one)"),
+    num_cpus: int = typer.Option(None, help="local Ray CPUs (default: all); one job per CPU"),
+):
+    """Pretrain once, run every (method, seed) transfer in parallel on Ray; rerun to resume."""
+    from memo.experiments import load_experiment
+    from memo.experiments.runner import run_experiment
+
+    try:
+        spec = load_experiment(spec_path)
+        where = _root(spec, scale, root)
+
+        def progress(result, done, total):
+            state = "ok" if result.ok else f"FAILED ({result.error})"
+            console.print(f"[{done}/{total}] {result.name}: {state} in {result.wall_s:.0f} s")
+
+        summary = run_experiment(spec, scale, where, address, num_cpus, progress)
+    except RunError as err:
+        console.print(f"[red]error:[/red] {err}")
+        raise typer.Exit(1) from None
+    console.print(
+        f"{summary['ran']} jobs run, {summary['reused']} reused, wall {summary['wall_s']} s, "
+        f"cores busy {summary['core_busy_share']}; runs in {where}"
+    )
+
+
+@app.command()
+def report(
+    spec_path: Path = typer.Argument(..., help="experiment YAML"),
+    scale: str = SCALE,
+    root: Path = ROOT,
+):
+    """Mean +- std curves per method (PNG, CSV) and the comparison table (Markdown)."""
+    from memo.experiments import load_experiment
+    from memo.experiments.reporting import write_report
+
+    try:
+        spec = load_experiment(spec_path)
+        where = _root(spec, scale, root)
+        command = f"memo experiment report {spec_path} --scale {scale}" + (f" --root {root}" if root else "")
+        path = write_report(spec, scale, where, command)
+    except RunError as err:
+        console.print(f"[red]error:[/red] {err}")
+        raise typer.Exit(1) from None
+    typer.echo(path.read_text())
+    console.print(f"report in {path}")

@@ -1,0 +1,163 @@
+"""Run an experiment's jobs on Ray, resuming where a previous invocation stopped.
+
+A job is done when its run directory holds DONE_MARKER (written atomically after its `memo`
+command exited 0): done jobs are reused; a job whose run directory exists without the marker
+was interrupted and continues with `--resume`; the rest start fresh. Each job runs in its own
+process with one CPU (`num_cpus=1`, one torch thread, one physics thread), so N cores run N jobs
+and are neither idle nor oversubscribed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import resource
+import subprocess
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from memo.errors import RunError
+from memo.experiments.plan import Job, plan
+from memo.experiments.spec import ExperimentSpec
+from memo.runs import atomic_write_text
+
+DONE_MARKER = "experiment-job.json"
+SUMMARY = "experiment-summary.json"
+
+
+def job_status(root: Path, job: Job) -> str:
+    """'done', 'interrupted' (run dir without marker) or 'new'."""
+    run = root / job.name
+    if (run / DONE_MARKER).is_file():
+        return "done"
+    return "interrupted" if run.exists() else "new"
+
+
+@dataclass(frozen=True)
+class JobResult:
+    name: str
+    ok: bool
+    resumed: bool
+    wall_s: float
+    cpu_s: float
+    log: str
+    error: str = ""
+
+
+def run_job(job: Job, root: str, threads: int = 1) -> JobResult:
+    """Run one job's `memo` command to completion in a child process (Ray calls this)."""
+    root_path = Path(root)
+    resumed = job_status(root_path, job) == "interrupted"
+    log = root_path / "logs" / f"{job.name.replace('/', '__')}.log"
+    log.parent.mkdir(parents=True, exist_ok=True)
+    cmd = [sys.executable, "-m", "memo.cli", *job.args, "--quiet", *(["--resume"] if resumed else [])]
+    env = {**os.environ, "MEMO_THREADS": str(threads), "OMP_NUM_THREADS": str(threads)}
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    with open(log, "a") as f:
+        f.write(f"$ {' '.join(cmd)}\n")
+        f.flush()
+        proc = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, env=env)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    wall = time.perf_counter() - start
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    result = JobResult(
+        job.name,
+        proc.returncode == 0,
+        resumed,
+        wall,
+        cpu,
+        str(log),
+        "" if proc.returncode == 0 else f"exit {proc.returncode}; see {log}",
+    )
+    if result.ok:
+        atomic_write_text(root_path / job.name / DONE_MARKER, json.dumps(asdict(result), indent=2))
+    return result
+
+
+def _init_ray(address: str | None, num_cpus: int | None):
+    try:
+        import ray
+    except ImportError:
+        raise RunError("Ray is not installed: pip install -e '.[ray]'") from None
+    if address:
+        ray.init(address=address, log_to_driver=False)
+    else:
+        ray.init(
+            num_cpus=num_cpus or os.cpu_count(),
+            include_dashboard=False,
+            log_to_driver=False,
+            runtime_env={"env_vars": {"PYTHONPATH": os.pathsep.join(sys.path)}},
+        )
+    return ray
+
+
+def run_experiment(
+    spec: ExperimentSpec,
+    scale: str,
+    root: Path,
+    address: str | None = None,
+    num_cpus: int | None = None,
+    progress=None,
+) -> dict:
+    """Run (or resume) every job of `spec` at `scale` under `root`; returns the summary."""
+    root.mkdir(parents=True, exist_ok=True)
+    jobs = plan(spec, scale, root)
+    pending = [j for j in jobs if job_status(root, j) != "done"]
+    ray = _init_ray(address, num_cpus)
+    remote = ray.remote(num_cpus=1, max_retries=0)(_run_after)
+    refs: dict[str, object] = {}
+    start = time.perf_counter()
+    try:
+        for job in pending:  # plan() lists dependencies before dependants
+            deps = [refs[d] for d in job.after if d in refs]
+            refs[job.name] = remote.remote(job, str(root), *deps)
+        results = _collect(ray, refs, progress)
+    finally:
+        ray.shutdown()
+    wall = time.perf_counter() - start
+    summary = _summarise(spec, scale, jobs, results, wall, num_cpus or os.cpu_count() or 1)
+    atomic_write_text(root / SUMMARY, json.dumps(summary, indent=2))
+    failed = [r for r in results if not r.ok]
+    if failed:
+        raise RunError("jobs failed:\n" + "\n".join(f"  {r.name}: {r.error}" for r in failed))
+    return summary
+
+
+def _run_after(job: Job, root: str, *deps: JobResult) -> JobResult:
+    """Run `job` once the jobs it needs have finished (Ray passes their results as `deps`)."""
+    broken = [d.name for d in deps if not d.ok]
+    if broken:
+        return JobResult(job.name, False, False, 0.0, 0.0, "", f"skipped: {broken} failed")
+    return run_job(job, root)
+
+
+def _collect(ray, refs: dict[str, object], progress) -> list[JobResult]:
+    waiting, results = list(refs.values()), []
+    while waiting:
+        done, waiting = ray.wait(waiting, num_returns=1)
+        result = ray.get(done[0])
+        results.append(result)
+        if progress is not None:
+            progress(result, len(results), len(refs))
+    return results
+
+
+def _summarise(
+    spec: ExperimentSpec, scale: str, jobs: list[Job], results: list[JobResult], wall: float, cpus: int
+) -> dict:
+    cpu = sum(r.cpu_s for r in results)
+    return {
+        "experiment": spec.name,
+        "scale": scale,
+        "jobs": len(jobs),
+        "ran": len(results),
+        "reused": len(jobs) - len(results),
+        "resumed": sum(r.resumed for r in results),
+        "wall_s": round(wall, 1),
+        "job_cpu_s": round(cpu, 1),
+        "cpus": cpus,
+        "core_busy_share": round(cpu / (wall * cpus), 3) if wall > 0 else None,
+    }

@@ -1,0 +1,84 @@
+"""Experiment specs: which robots, task, methods, seeds and budgets, at named scales."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from memo.errors import RunError
+
+Method = Literal["memo", "memo-no-noise", "memo-l1", "rl-mlp", "rl-modular"]
+BASELINES: tuple[str, ...] = ("rl-mlp", "rl-modular")
+SCALES = ("smoke", "cpu", "paper")
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Budget(_Strict):
+    """Budgets of one scale. Steps are environment steps summed over the batched envs."""
+
+    expert_steps: int = Field(gt=0, description="PPO steps for the expert and for RL (Modular) pretraining")
+    imitation_iterations: int = Field(gt=0, description="DAgger iterations")
+    transfer_steps: int = Field(gt=0, description="PPO steps on each transfer robot, every method")
+    num_envs: int = Field(8, gt=0, le=256)
+    rollout_steps: int = Field(256, gt=0, description="steps per env per PPO rollout")
+    transfer_rollout_steps: int | None = Field(None, gt=0, description="defaults to rollout_steps")
+    imitation_steps: int = Field(256, gt=0, description="steps per env per DAgger iteration")
+    validation_episodes: int = Field(50, gt=0, description="held-out expert episodes for model selection")
+
+
+class ExperimentSpec(_Strict):
+    name: str = Field(pattern=r"^[a-z0-9][a-z0-9_.-]*$")
+    train_robot: str
+    transfer_robots: tuple[str, ...] = Field(min_length=1)
+    task: str
+    methods: tuple[Method, ...] = Field(min_length=1)
+    seeds: tuple[int, ...] = Field(min_length=1)
+    scales: dict[Literal["smoke", "cpu", "paper"], Budget]
+    source: str = ""  # the file this spec was read from; robot paths are relative to it
+
+    @model_validator(mode="after")
+    def _check(self) -> ExperimentSpec:
+        if len(set(self.seeds)) != len(self.seeds):
+            raise ValueError(f"seeds must be distinct, got {list(self.seeds)}")
+        if len(set(self.methods)) != len(self.methods):
+            raise ValueError(f"methods must be distinct, got {list(self.methods)}")
+        return self
+
+    def budget(self, scale: str) -> Budget:
+        if scale not in self.scales:
+            raise RunError(
+                f"{self.source}: scales: no scale {scale!r}; this spec defines {sorted(self.scales)}"
+            )
+        return self.scales[scale]
+
+    def robot_path(self, path: str) -> Path:
+        base = Path(self.source).parent if self.source else Path.cwd()
+        return (base / path).resolve()
+
+
+def load_experiment(path: str | Path) -> ExperimentSpec:
+    """Read an experiment YAML; one RunError naming the file and every bad field."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise RunError(f"{path}: experiment spec not found") from None
+    except yaml.YAMLError as err:
+        raise RunError(f"{path}: not valid YAML: {err}") from None
+    if not isinstance(data, dict):
+        raise RunError(f"{path}: must be a YAML mapping")
+    try:
+        spec = ExperimentSpec.model_validate({**data, "source": str(path)})
+    except ValidationError as err:
+        lines = [f"{path}: {'.'.join(map(str, e['loc']))}: {e['msg']}" for e in err.errors()]
+        raise RunError("\n".join(lines)) from None
+    for robot in (spec.train_robot, *spec.transfer_robots):
+        if not spec.robot_path(robot).is_file():
+            raise RunError(f"{path}: robot file {robot!r} not found (paths are relative to the spec file)")
+    return spec
