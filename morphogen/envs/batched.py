@@ -141,6 +141,38 @@ class BatchedEnv:
     def close(self) -> None:
         pass
 
+    # -- exact resume ----------------------------------------------------------------------------
+    def get_state(self) -> dict:
+        """Everything that determines future trajectories, as plain numpy/python values.
+
+        The batch's state rows are each env's full mjSTATE_INTEGRATION vector (time, qpos, qvel,
+        act, warmstart, ctrl, applied forces, mocap, ...), so they, the step counters and the
+        per-env generators are the whole state: `set_state` on an env of the same robot, task
+        and options continues bit for bit.
+        """
+        return {
+            "physics": np.array(self.batch.state, copy=True),
+            "steps": self.steps.copy(),
+            "rngs": [r.bit_generator.state for r in self.rngs],
+            "seed": self.seed_value,
+            "shape": (self.num_envs, self.batch.nstate, self.obs_dim, self.act_dim),
+        }
+
+    def set_state(self, state: dict) -> None:
+        """Restore `get_state()`'s dict; ValueError if it came from an env of another shape."""
+        shape = (self.num_envs, self.batch.nstate, self.obs_dim, self.act_dim)
+        if tuple(state["shape"]) != shape:
+            raise ValueError(f"env state of shape {tuple(state['shape'])} does not fit this env {shape}")
+        self.batch.state[:] = state["physics"]
+        self.steps[:] = state["steps"]
+        self.seed_value = state["seed"]
+        self.rngs = [np.random.default_rng(0) for _ in range(self.num_envs)]
+        for rng, s in zip(self.rngs, state["rngs"], strict=True):
+            rng.bit_generator.state = s
+        # The derived fields (xpos, xmat, ...) the rewards and observations read must describe
+        # the restored state: step() leaves them computed up to mjSTAGE_VEL, so do the same.
+        self.batch.forward(stage=int(mujoco.mjtStage.mjSTAGE_VEL))
+
     # -- internals -----------------------------------------------------------------------------
     def _reset_envs(self, ids: np.ndarray) -> None:
         """Home keyframe + seeded joint-angle noise for envs `ids`, then forward kinematics."""
