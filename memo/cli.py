@@ -275,6 +275,49 @@ def eval_(
     )
 
 
+@app.command("export-pretrained")
+def export_pretrained(
+    run: Path = typer.Argument(..., help="modular run (memo imitate output, or a memo pretrain DIR)"),
+    out: Path = typer.Option(..., help="where to write it, e.g. pretrained/centipede-6"),
+    episodes: int = typer.Option(10, help="eval episodes for the return stated in its README (0: skip)"),
+    force: bool = typer.Option(False, "--force", help="replace a non-empty --out"),
+):
+    """Copy what `memo transfer --from` needs (no optimiser state) into a small shippable folder."""
+    from memo.pretrained import export_pretrained as lib
+
+    try:
+        path = lib(run, out, episodes, force)
+    except RunError as err:
+        _fail(err)
+    console.print(f"pretrained modules in {path} (see {path / 'README.md'})")
+
+
+@app.command()
+def demo(
+    from_run: Path = typer.Option(Path("pretrained/centipede-6"), "--from", help="pretrained modules"),
+    to: Path = typer.Option(Path("robots/centipede-12.yaml"), help="the new robot's YAML"),
+    task: str = typer.Option("locomotion-frozen"),
+    steps: int = typer.Option(100_000, help="env steps for each of the two runs"),
+    out: Path = typer.Option(Path("runs/demo"), help="demo directory"),
+    num_envs: int = NUM_ENVS,
+    num_steps: int = typer.Option(256, help="steps per env per rollout"),
+    minibatches: int = typer.Option(4, help="minibatches per epoch (4: fast on 2 cores)"),
+    seed: int = SEED,
+    resume: bool = RESUME,
+    quiet: bool = QUIET,
+):
+    """Transfer pretrained modules to a new robot beside RL (MLP) from scratch; plot both curves."""
+    from memo import demo as lib
+
+    try:
+        ppo = _ppo(steps, num_envs, num_steps, minibatches, 10, 3e-4)
+        result = lib.run_demo(from_run, to, out, ppo, task, seed, resume, show_progress=not quiet)
+    except RunError as err:
+        _fail(err)
+    typer.echo(lib.table(result))
+    console.print(f"curves in {result.png} and {result.csv}, table in {result.markdown}")
+
+
 from memo.experiments.cli import app as experiment_app  # noqa: E402
 
 app.add_typer(experiment_app, name="experiment")

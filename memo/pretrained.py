@@ -1,0 +1,144 @@
+"""Shipped pretrained runs: a small, self-contained copy of a modular run, ready for transfer.
+
+`memo transfer --from DIR` reads DIR/config.yaml (env options) and the best checkpoint
+(best.pt, else latest.pt) with its policy config, weights, observation normaliser and robot
+partition. An export keeps exactly that:
+
+DIR/config.yaml                the source run's config, unchanged
+DIR/robot/                     partition.json, spec.yaml (resolved), robot.xml, scene.xml
+DIR/checkpoints/best.pt        the weights transfer loads; optimiser, RNG and DAgger data dropped
+DIR/checkpoints/policy.json    the network config
+DIR/README.md                  robot, task, budget, the commands that made it, its eval return
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import torch
+
+from memo.errors import RunError
+from memo.runs import RunDir, _atomic_write_bytes, atomic_write_text
+
+# What transfer and eval read from a checkpoint; everything else (optimiser state, RNG state,
+# return scaler) only matters to --resume, which a shipped run never does.
+KEEP_KEYS = ("policy_config", "policy", "normalizer", "robot", "task", "global_step", "iteration")
+ROBOT_FILES = ("partition.json", "spec.yaml", "robot.xml", "scene.xml")
+
+
+def modular_run(path: str | Path) -> RunDir:
+    """The run to export: `path` itself, or `path/memo` for a `memo pretrain` directory."""
+    path = Path(path)
+    if not (path / "config.yaml").is_file() and (path / "memo" / "config.yaml").is_file():
+        path = path / "memo"
+    return RunDir.existing(path)
+
+
+def stripped_checkpoint(run: RunDir) -> dict:
+    ckpt = run.best_or_latest()
+    if ckpt["policy_config"].get("kind") != "modular":
+        raise RunError(
+            f"{run.path} holds an {ckpt['policy_config'].get('kind')} policy; only modular runs "
+            "(`memo imitate`, `memo pretrain`, `memo train --policy modular`) have modules to ship"
+        )
+    return {k: ckpt[k] for k in KEEP_KEYS if k in ckpt}
+
+
+def export_pretrained(
+    run_dir: str | Path, out_dir: str | Path, episodes: int = 10, force: bool = False
+) -> Path:
+    """Copy what transfer needs from `run_dir` into `out_dir`; returns `out_dir`."""
+    run, out = modular_run(run_dir), Path(out_dir)
+    if out.exists() and any(out.iterdir()) and not force:
+        raise RunError(f"{out} is not empty; pass --force to replace it")
+    ckpt = stripped_checkpoint(run)
+    config = run.read_config()
+    evaluation = _evaluate(run, episodes)
+    if out.exists():
+        shutil.rmtree(out)
+    (out / "robot").mkdir(parents=True)
+    for name in ROBOT_FILES:
+        if (run.path / "robot" / name).is_file():
+            shutil.copyfile(run.path / "robot" / name, out / "robot" / name)
+    shutil.copyfile(run.config_path, out / "config.yaml")
+    _atomic_write_bytes(out / "checkpoints" / "best.pt", lambda f: torch.save(ckpt, f))
+    shutil.copyfile(run.checkpoints / "policy.json", out / "checkpoints" / "policy.json")
+    atomic_write_text(out / "README.md", readme(out.name, config, ckpt, evaluation, run.path))
+    for f in out.rglob("*"):
+        f.chmod(0o755 if f.is_dir() else 0o644)  # atomic writes make private temp files; this is shipped
+    return out
+
+
+def _evaluate(run: RunDir, episodes: int) -> dict | None:
+    """Deterministic return of the exported policy (None when episodes=0)."""
+    if episodes <= 0:
+        return None
+    from memo.evaluate import evaluate_run
+
+    return evaluate_run(run.path, episodes)
+
+
+def made_by(config: dict, run_path: Path) -> list[str]:
+    """The `memo` commands equivalent to the ones that made the run, from its config.yaml
+    (runs do not record their command line)."""
+    if config.get("stage") == "imitate":
+        expert = RunDir(Path(config["expert"]))
+        lines = made_by(expert.read_config(), expert.path) if expert.config_path.is_file() else []
+        im = config["imitation"]
+        ablation = im["penalty"] if im["penalty"] != "none" else ("none" if im["noise_std"] else "no-noise")
+        lines.append(
+            f"memo imitate --expert {config['expert']} --out {run_path} --iterations {im['iterations']} "
+            f"--steps-per-iter {im['steps_per_iter']} --num-envs {im['num_envs']} --lr {im['lr']} "
+            f"--batch-size {im['batch_size']} --noise-std {im['noise_std']} --ablation {ablation} "
+            f"--val-episodes {im['val_episodes']} --master-dim {im['net']['master_dim']} --seed {config['seed']}"
+        )
+        return lines
+    p = config["ppo"]
+    return [
+        f"memo {config['stage']} {config['robot']} --task {config['task']} --policy {config['policy']} "
+        f"--steps {p['total_steps']} --num-envs {p['num_envs']} --num-steps {p['num_steps']} "
+        f"--minibatches {p['minibatches']} --epochs {p['epochs']} --lr {p['lr']} "
+        f"--seed {config['seed']} --out {run_path}"
+    ]
+
+
+def budget(config: dict, ckpt: dict) -> str:
+    steps = f"{ckpt.get('global_step', 0):,} environment steps"
+    if config.get("stage") != "imitate":
+        return f"PPO, {steps}"
+    expert = RunDir(Path(config["expert"]))
+    ppo = expert.read_config()["ppo"]["total_steps"] if expert.config_path.is_file() else None
+    return (
+        f"expert {'unknown' if ppo is None else f'{ppo:,}'} PPO steps, then "
+        f"{config['imitation']['iterations']} DAgger iterations ({steps})"
+    )
+
+
+def readme(name: str, config: dict, ckpt: dict, evaluation: dict | None, run_path: Path) -> str:
+    types = ", ".join(sorted(ckpt["robot"]["partition"]["types"]))
+    ret = (
+        f"{evaluation['return']:.3f} +- {evaluation['return_std']:.3f} (eval return without the action "
+        f"penalty {evaluation['eval_return']:.3f}; `memo eval`, {evaluation['episodes']} episodes)"
+        if evaluation
+        else "not measured"
+    )
+    commands = "\n".join(made_by(config, run_path))
+    return f"""# {name}: pretrained MeMo modules
+
+- robot: `{ckpt["robot"]["name"]}` ({ckpt["robot"]["family"]}), module types: {types}
+- task: `{ckpt.get("task", config.get("task"))}`
+- budget: {budget(config, ckpt)}
+- return of this policy on its own robot: {ret}
+
+Made by (equivalent commands, reconstructed from the run's config.yaml), then
+`memo export-pretrained {run_path} --out pretrained/{name}`:
+
+```
+{commands}
+```
+
+Use it: `memo transfer --from pretrained/{name} --to NEW_ROBOT.yaml --task {ckpt.get("task")} --steps N --out RUN`
+(or `memo demo --from pretrained/{name}`). The checkpoint holds weights, normaliser and partition
+only (no optimiser state): it can be transferred and evaluated, not resumed.
+"""
