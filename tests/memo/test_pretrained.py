@@ -1,0 +1,74 @@
+"""export-pretrained and demo, end to end on tiny budgets (fixture: tests/conftest.py)."""
+
+from pathlib import Path
+
+import torch
+from typer.testing import CliRunner
+
+from memo.cli import app
+from memo.experiments import report
+
+ROOT = Path(__file__).resolve().parents[2]
+C6, C12 = str(ROOT / "robots/centipede-6.yaml"), str(ROOT / "robots/centipede-12.yaml")
+TINY = ["--num-envs", "4", "--num-steps", "64", "--minibatches", "4", "--quiet"]
+
+
+def run(*args):
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+def test_export_holds_only_what_transfer_needs(tiny_pretrained):
+    files = {str(p.relative_to(tiny_pretrained)) for p in tiny_pretrained.rglob("*") if p.is_file()}
+    assert files == {
+        "README.md",
+        "config.yaml",
+        "checkpoints/best.pt",
+        "checkpoints/policy.json",
+        "robot/partition.json",
+        "robot/spec.yaml",
+        "robot/robot.xml",
+        "robot/scene.xml",
+    }
+    ckpt = torch.load(tiny_pretrained / "checkpoints/best.pt", weights_only=False)
+    assert "optimizer" not in ckpt and ckpt["policy_config"]["kind"] == "modular"
+    assert sum(p.stat().st_size for p in tiny_pretrained.rglob("*") if p.is_file()) < 2_000_000
+    text = (tiny_pretrained / "README.md").read_text()
+    assert "centipede-4" in text and "locomotion-frozen" in text and "memo imitate" in text
+    assert "return of this policy on its own robot: " in text and "not measured" not in text
+
+
+def test_export_refuses_non_modular_and_clobbering(tiny_pretrained, tmp_path):
+    r = run("export-pretrained", tiny_pretrained.parent.parent / "run/expert", "--out", tmp_path / "x")
+    assert r.exit_code == 1 and "modular" in r.output
+    r = run("export-pretrained", tiny_pretrained.parent.parent / "run", "--out", tiny_pretrained)
+    assert r.exit_code == 1 and "--force" in r.output
+
+
+def test_transfer_from_pretrained_dir(tiny_pretrained, tmp_path):
+    r = run(
+        "transfer", "--from", tiny_pretrained, "--to", C12, "--steps", 512, "--out", tmp_path / "t", *TINY
+    )
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "t/checkpoints/latest.pt").is_file()
+
+
+def test_demo_writes_curves_table_and_resumes(tiny_pretrained, tmp_path):
+    out = tmp_path / "demo"
+    args = ["demo", "--from", tiny_pretrained, "--to", C6, "--out", out, *TINY]
+    r = run(*args, "--steps", 512)
+    assert r.exit_code == 0, r.output
+    assert "memo" in r.output and "rl-mlp" in r.output and "steps to reach" in r.output
+    assert {p.name for p in out.iterdir()} >= {"curves.png", "curves.csv", "REPORT.md", "memo", "rl-mlp"}
+    assert report.read_curve(out / "memo/metrics.csv")[0][-1] == 512
+    assert run(*args, "--steps", 512).exit_code == 1  # no clobbering
+    r = run(*args, "--steps", 1024, "--resume")
+    assert r.exit_code == 0, r.output
+    for method in ("memo", "rl-mlp"):
+        steps, _ = report.read_curve(out / method / "metrics.csv")
+        assert steps[-1] == 1024 and len(steps) == len(set(steps))  # continued, nothing repeated
+
+
+def test_demo_without_pretrained_says_how_to_make_it(tmp_path):
+    r = run("demo", "--from", tmp_path / "missing", "--out", tmp_path / "demo")
+    assert r.exit_code == 1
+    assert "memo pretrain" in r.output and "memo export-pretrained" in r.output
