@@ -4,7 +4,10 @@
 
 For each robot and N, all measured in this run on the same scene model and frame skip:
   ceiling  bare `mj_step(model, data, frame_skip)` loops over N MjData on 2 Python threads
-           (mj_step releases the GIL), random controls, no observations, no resets;
+           (mj_step releases the GIL), random controls, no observations; each MjData goes back
+           to the home keyframe every episode_steps control steps, as the env's episodes do, so
+           both simulate the same states (a robot lying on the floor after hundreds of steps of
+           random control has other contacts, and another cost, than one standing);
   batched  `make_env(..., num_envs=N).step(random actions)`: physics + obs + reward + resets;
   gym      `gymnasium.make("morphogen/...-v0")` single env, with Gymnasium's default wrappers.
 Rates are env control steps per second (one control step = frame_skip physics steps), medians;
@@ -49,7 +52,9 @@ def _timed(run_steps, n_per_call: int, seconds: float) -> float:
     return k * n_per_call / (time.perf_counter() - t)
 
 
-def ceiling(model: mujoco.MjModel, n: int, frame_skip: int, seconds: float, nthread: int = 2) -> float:
+def ceiling(
+    model: mujoco.MjModel, n: int, frame_skip: int, episode_steps: int, seconds: float, nthread: int = 2
+) -> float:
     """Env steps/s of bare mj_step loops over n MjData split across nthread Python threads."""
     datas = [mujoco.MjData(model) for _ in range(n)]
     for d in datas:
@@ -57,9 +62,15 @@ def ceiling(model: mujoco.MjModel, n: int, frame_skip: int, seconds: float, nthr
     ctrl = np.random.default_rng(0).uniform(-1, 1, (64, model.nu))
     shares = [datas[i::nthread] for i in range(nthread)]
 
+    home = model.key("home").id
+    clock = [0]  # control steps since the last reset, shared by the threads' loops
+
     def loop(share, k):
         for step in range(k):
+            reset = (clock[0] + step) % episode_steps == 0
             for d in share:
+                if reset:
+                    mujoco.mj_resetDataKeyframe(model, d, home)
                 d.ctrl[:] = ctrl[step % 64]
                 mujoco.mj_step(model, d, frame_skip)
 
@@ -69,11 +80,12 @@ def ceiling(model: mujoco.MjModel, n: int, frame_skip: int, seconds: float, nthr
             t.start()
         for t in threads:
             t.join()
+        clock[0] += k
 
     return _timed(run, n, seconds)
 
 
-def batched(robot, task: str, n: int, seconds: float) -> tuple[float, mujoco.MjModel, int]:
+def batched(robot, task: str, n: int, seconds: float) -> tuple[float, mujoco.MjModel, int, int]:
     env = make_env(robot, task, num_envs=n, seed=0)
     env.reset()
     actions = np.random.default_rng(0).uniform(-1, 1, (64, n, env.act_dim))
@@ -82,7 +94,7 @@ def batched(robot, task: str, n: int, seconds: float) -> tuple[float, mujoco.MjM
         for step in range(k):
             env.step(actions[step % 64])
 
-    return _timed(run, n, seconds), env.model, env.config.frame_skip
+    return _timed(run, n, seconds), env.model, env.config.frame_skip, env.config.episode_steps
 
 
 def gym_single(path: Path, task: str, env_id: str, seconds: float) -> float:
@@ -119,8 +131,8 @@ def main() -> None:
             # processes on the shared cores drifts out of the ratio rather than into it.
             pairs = []
             for _ in range(args.repeats):
-                rate, model, fs = batched(robot, task, n, args.seconds)
-                pairs.append((ceiling(model, n, fs, args.seconds), rate))
+                rate, model, fs, episode = batched(robot, task, n, args.seconds)
+                pairs.append((ceiling(model, n, fs, episode, args.seconds), rate))
             c = statistics.median(p[0] for p in pairs)
             b = statistics.median(p[1] for p in pairs)
             ratio = statistics.median(p[1] / p[0] for p in pairs)

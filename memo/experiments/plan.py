@@ -26,8 +26,17 @@ class Job:
     robot: str = ""  # transfer robot name (its file stem) for transfer jobs
 
 
-def _ppo_args(budget: Budget, steps: int, rollout: int) -> list[str]:
-    return ["--steps", str(steps), "--num-envs", str(budget.num_envs), "--num-steps", str(rollout)]
+def _ppo_args(budget: Budget, steps: int, rollout: int, minibatches: int) -> list[str]:
+    return [
+        "--steps",
+        str(steps),
+        "--num-envs",
+        str(budget.num_envs),
+        "--num-steps",
+        str(rollout),
+        "--minibatches",
+        str(minibatches),
+    ]
 
 
 def plan(spec: ExperimentSpec, scale: str, root: Path) -> list[Job]:
@@ -47,7 +56,7 @@ def plan(spec: ExperimentSpec, scale: str, root: Path) -> list[Job]:
                     spec.task,
                     "--policy",
                     "mlp",
-                    *_ppo_args(b, b.expert_steps, b.rollout_steps),
+                    *_ppo_args(b, b.expert_steps, b.rollout_steps, b.minibatches),
                     "--seed",
                     str(PRETRAIN_SEED),
                     "--out",
@@ -98,7 +107,7 @@ def plan(spec: ExperimentSpec, scale: str, root: Path) -> list[Job]:
                         spec.task,
                         "--policy",
                         "modular",
-                        *_ppo_args(b, b.expert_steps, b.rollout_steps),
+                        *_ppo_args(b, b.expert_steps, b.rollout_steps, b.minibatches),
                         "--seed",
                         str(PRETRAIN_SEED),
                         "--out",
@@ -117,7 +126,7 @@ def plan(spec: ExperimentSpec, scale: str, root: Path) -> list[Job]:
                 common = (
                     "--task",
                     spec.task,
-                    *_ppo_args(b, b.transfer_steps, rollout),
+                    *_ppo_args(b, b.transfer_steps, rollout, b.transfer_minibatches or b.minibatches),
                     "--seed",
                     str(seed),
                     "--out",

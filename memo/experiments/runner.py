@@ -9,6 +9,8 @@ and are neither idle nor oversubscribed.
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import json
 import os
 import resource
@@ -46,6 +48,18 @@ class JobResult:
     error: str = ""
 
 
+def _die_with_parent() -> None:
+    """Child-process hook: on Linux, get SIGKILL when the Ray worker that started us dies, so an
+    interrupted experiment leaves no orphan still writing into a run directory."""
+    try:
+        import ctypes
+        import signal
+
+        ctypes.CDLL("libc.so.6").prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except OSError:
+        pass
+
+
 def run_job(job: Job, root: str, threads: int = 1) -> JobResult:
     """Run one job's `memo` command to completion in a child process (Ray calls this)."""
     root_path = Path(root)
@@ -59,7 +73,7 @@ def run_job(job: Job, root: str, threads: int = 1) -> JobResult:
     with open(log, "a") as f:
         f.write(f"$ {' '.join(cmd)}\n")
         f.flush()
-        proc = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, env=env)
+        proc = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, env=env, preexec_fn=_die_with_parent)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     wall = time.perf_counter() - start
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -104,6 +118,27 @@ def run_experiment(
 ) -> dict:
     """Run (or resume) every job of `spec` at `scale` under `root`; returns the summary."""
     root.mkdir(parents=True, exist_ok=True)
+    with _exclusive(root):
+        return _run_locked(spec, scale, root, address, num_cpus, progress)
+
+
+@contextlib.contextmanager
+def _exclusive(root: Path):
+    """One `memo experiment run` per root at a time: two would resume the same runs at once."""
+    lock = open(root / ".lock", "w")
+    try:
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        lock.close()
+        raise RunError(f"{root} is in use by another `memo experiment run`; wait for it or stop it") from None
+    try:
+        yield
+    finally:
+        fcntl.flock(lock, fcntl.LOCK_UN)
+        lock.close()
+
+
+def _run_locked(spec, scale, root, address, num_cpus, progress) -> dict:
     jobs = plan(spec, scale, root)
     pending = [j for j in jobs if job_status(root, j) != "done"]
     ray = _init_ray(address, num_cpus)

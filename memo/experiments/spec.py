@@ -28,6 +28,8 @@ class Budget(_Strict):
     num_envs: int = Field(8, gt=0, le=256)
     rollout_steps: int = Field(256, gt=0, description="steps per env per PPO rollout")
     transfer_rollout_steps: int | None = Field(None, gt=0, description="defaults to rollout_steps")
+    minibatches: int = Field(32, gt=0, description="PPO minibatches per epoch (paper: 32)")
+    transfer_minibatches: int | None = Field(None, gt=0, description="defaults to minibatches")
     imitation_steps: int = Field(256, gt=0, description="steps per env per DAgger iteration")
     validation_episodes: int = Field(50, gt=0, description="held-out expert episodes for model selection")
 
