@@ -1,11 +1,16 @@
 """The MeMo modular policy: a master emitting one latent chunk per module, and per-type module
 networks shared by every instance of the type.
 
-Shapes (B batch, L modules, J joints = act_dim, D master_dim, G global_dim, Q local_dim):
+Shapes (B batch, L modules, J joints = act_dim, D master_dim, G global_dim, Q local_dim,
+H module hidden width; for one type: M its modules, S its joint slots):
     obs [B, obs_dim] -> global [B, G] -> master [B, L, D]
-    chunk of each joint's module [B, J, D] ; joint local obs [B, J, Q] -> joint input [B, J, D+Q]
-    slot MLPs, one per (type, slot), applied to all J joints at once with gathered weights
-    (one batched matmul per layer for the whole robot) -> action mean [B, J]
+    slot k of a type is an MLP [chunk ; local obs of joint k] -> H -> H -> 1, shared by every
+    module of the type. Computed per type, without ever building the [B, J, D+Q] input:
+      layer 1 = W_chunk @ chunk + W_local @ local + b, split because the chunk part is the same
+        input for all S slots of a module: one GEMM [B*M, D] @ [D, S*H] gives every slot at
+        once (the chunk is not copied S times), the local part is a bmm over slots
+      layers 2.. = bmm over slots, [S, B*M, H] @ [S, H, H']
+    -> per-type means [B, M*S], put back in joint order by one precomputed permutation -> [B, J]
 """
 
 from __future__ import annotations
@@ -58,6 +63,8 @@ class ModularPolicy(nn.Module):
         sizes = [d + struct.local_dim, *cfg.module_hidden, 1]
         self.types = list(part.types)  # fixed order: index into the concatenated slot nets
         self.modules_by_type = nn.ModuleDict({t: SlotNets(len(part.types[t]), sizes) for t in self.types})
+        # Old layout (kept so checkpoints written before the per-type forward still load):
+        # joint j -> its module, and -> its slot net in the types' concatenation.
         self.register_buffer("local_index", torch.as_tensor(struct.local_index, dtype=torch.long))
         joint_module, joint_net = [], []
         offset = {t: sum(len(part.types[u]) for u in self.types[:i]) for i, t in enumerate(self.types)}
@@ -67,6 +74,24 @@ class ModularPolicy(nn.Module):
                 joint_net.append(offset[m.type] + slot)
         self.register_buffer("joint_module", torch.tensor(joint_module, dtype=torch.long))
         self.register_buffer("joint_net", torch.tensor(joint_net, dtype=torch.long))
+        # Per-type index tensors for the forward, built once (derived from the partition, so not
+        # saved): type_modules[t] [M] module ids; type_local[t] [M*S*Q] obs columns of the
+        # local obs of (module, slot) in that order; joint_order [J] undoes the type grouping.
+        first_joint = [0]
+        for m in part.modules:
+            first_joint.append(first_joint[-1] + len(m.joints))
+        grouped = []
+        for i, t in enumerate(self.types):
+            mods = [mi for mi, m in enumerate(part.modules) if m.type == t]
+            joints = torch.tensor([[first_joint[mi] + k for k in range(len(part.types[t]))] for mi in mods])
+            local = struct.global_dim + struct.local_dim * joints[..., None] + torch.arange(struct.local_dim)
+            self.register_buffer(f"_modules_{i}", torch.tensor(mods, dtype=torch.long), persistent=False)
+            self.register_buffer(f"_local_{i}", local.reshape(-1), persistent=False)
+            grouped.append(joints.reshape(-1))
+        grouped = torch.cat(grouped)
+        order = torch.empty_like(grouped)
+        order[grouped] = torch.arange(len(grouped))
+        self.register_buffer("_joint_order", order, persistent=False)
         self.critic = mlp([struct.global_dim, d, d, 1], out_gain=1.0)
         self.log_std = nn.Parameter(torch.full((cfg.act_dim,), float(cfg.log_std_init)))
 
@@ -77,16 +102,26 @@ class ModularPolicy(nn.Module):
 
     def modules_output(self, obs: torch.Tensor, chunks: torch.Tensor) -> torch.Tensor:
         """obs [B, obs_dim], chunks [B, L, D] -> action mean [B, J]."""
-        x = torch.cat([chunks[:, self.joint_module], obs[:, self.local_index]], dim=-1)  # [B, J, D+Q]
-        x = x.transpose(0, 1)  # [J, B, D+Q]: joints become the bmm batch
-        n_layers = len(self.modules_by_type[self.types[0]].weights)
-        for layer in range(n_layers):
-            w = torch.cat([self.modules_by_type[t].weights[layer] for t in self.types])[self.joint_net]
-            b = torch.cat([self.modules_by_type[t].biases[layer] for t in self.types])[self.joint_net]
-            x = torch.baddbmm(b, x, w)  # [J, B, out]
-            if layer < n_layers - 1:
-                x = torch.tanh(x)
-        return x.squeeze(-1).transpose(0, 1)
+        B, D = obs.shape[0], self.master_dim
+        means = []
+        for i, t in enumerate(self.types):
+            net = self.modules_by_type[t]
+            w0, b0 = net.weights[0], net.biases[0]  # [S, D+Q, H], [S, 1, H]
+            S, H = w0.shape[0], w0.shape[2]
+            c = chunks.index_select(1, getattr(self, f"_modules_{i}")).reshape(-1, D)  # [B*M, D]
+            M = c.shape[0] // B
+            # chunk part of layer 1 for all S slots in one GEMM: [B*M, D] @ [D, S*H] (+ bias)
+            w_chunk = w0[:, :D].transpose(0, 1).reshape(D, S * H)
+            x = torch.addmm(b0.reshape(S * H), c, w_chunk).view(B * M, S, H).transpose(0, 1)
+            # local part: [S, B*M, Q] @ [S, Q, H], added to the chunk part
+            local = obs[:, getattr(self, f"_local_{i}")].view(B * M, S, -1).transpose(0, 1)
+            x = torch.tanh(torch.baddbmm(x, local, w0[:, D:]))  # [S, B*M, H]
+            for layer in range(1, len(net.weights)):
+                x = torch.baddbmm(net.biases[layer], x, net.weights[layer])  # [S, B*M, out]
+                if layer < len(net.weights) - 1:
+                    x = torch.tanh(x)
+            means.append(x.view(S, B, M).permute(1, 2, 0).reshape(B, M * S))  # (module, slot) order
+        return torch.cat(means, dim=1).index_select(1, self._joint_order)
 
     # -- the policy interface ---------------------------------------------------------------
     def action_mean(
