@@ -24,7 +24,7 @@ from memo.networks import PolicyConfig, build_policy
 from memo.normalize import RunningNorm
 from memo.ppo import gaussian_log_prob
 from memo.progress import Progress
-from memo.runs import Metrics, RunDir
+from memo.runs import Metrics, RunDir, global_rng_states, restore_global_rng_states
 from memo.train import NetConfig, policy_config
 
 
@@ -160,6 +160,7 @@ def imitate(
     opt = torch.optim.Adam(student.parameters(), lr=cfg.lr)
     gen = torch.Generator().manual_seed(seed)
     start, best = 0, math.inf
+    resumed_env = None
     data_dir = run.path / "dagger"
     if resume:
         ck = run.load_checkpoint()
@@ -167,6 +168,8 @@ def imitate(
         opt.load_state_dict(ck["optimizer"])
         gen.set_state(ck["torch_rng"])
         start, best = ck["iteration"], ck["best_val_nll"]
+        resumed_env = ck.get("env_state")
+        restore_global_rng_states(ck.get("global_rng"))
     else:
         run.write_config(
             {
@@ -192,7 +195,11 @@ def imitate(
         seed + 7_919,
     )
     obs_chunks, label_chunks = _load_chunks(data_dir, start)
-    env_obs = env.reset(seed=seed + start)
+    if resumed_env is not None:  # rollouts continue across iterations: pick up mid-episode
+        env.set_state(resumed_env)
+        env_obs = ck["env_obs"].copy()
+    else:  # a checkpoint from before env states were saved: restart the episodes
+        env_obs = env.reset(seed=seed + start)
 
     def state(it: int, best_val: float) -> dict:
         return {
@@ -206,6 +213,9 @@ def imitate(
             "global_step": it * cfg.steps_per_iter * cfg.num_envs,
             "robot": {"name": robot.name, "family": robot.spec.kind, "partition": robot.partition.to_dict()},
             "task": ecfg["task"],
+            "env_state": env.get_state(),
+            "env_obs": env_obs.copy(),
+            "global_rng": global_rng_states(),
         }
 
     metrics = Metrics(run, resume_from_update=start if resume else None, key="iteration")
@@ -234,7 +244,6 @@ def imitate(
                 best = min(best, val)
                 if improved:
                     run.save_named("best.pt", state(it + 1, best))
-                run.save_checkpoint(state(it + 1, best))
                 row = {
                     "iteration": it + 1,
                     "steps": (it + 1) * cfg.steps_per_iter * cfg.num_envs,
@@ -246,7 +255,10 @@ def imitate(
                     "actor": "expert" if it == 0 else "student",
                     "seconds": time.perf_counter() - t0,
                 }
+                # Row first, then the checkpoint: a death between the two leaves one row too
+                # many, which the resume cuts; the other order would lose a row.
                 metrics.log(row)
+                run.save_checkpoint(state(it + 1, best))
                 bar.update(it + 1, row)
     finally:
         metrics.close()

@@ -17,6 +17,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import torch
 import yaml
 
@@ -57,6 +58,18 @@ def read_checkpoint(path: Path) -> dict[str, Any]:
             f"{path} is not a memo checkpoint (missing {[k for k in REQUIRED_KEYS if k not in (ckpt if isinstance(ckpt, dict) else {})]})"
         )
     return ckpt
+
+
+def global_rng_states() -> dict[str, Any]:
+    """torch's and numpy's global generators. memo draws from its own generators, but a
+    checkpoint carries these too so that a draw from them anywhere still resumes exactly."""
+    return {"torch": torch.get_rng_state(), "numpy": np.random.get_state()}
+
+
+def restore_global_rng_states(states: dict[str, Any] | None) -> None:
+    if states:
+        torch.set_rng_state(states["torch"])
+        np.random.set_state(states["numpy"])
 
 
 class RunDir:
@@ -178,6 +191,8 @@ class Metrics:
     def _truncate(self, upto: int) -> None:
         with self.csv_path.open() as f:
             rows = list(csv.DictReader(f))
+        if rows and not _complete(rows[-1]):
+            rows = rows[:-1]  # torn by a kill mid-write
         keep = [r for r in rows if int(float(r[self.key])) <= upto]
         if rows:
             self.fields = list(rows[0].keys())
@@ -204,3 +219,8 @@ class Metrics:
 
     def close(self) -> None:
         self.tb.close()
+
+
+def _complete(row: dict) -> bool:
+    """False for the torn last line a kill mid-write can leave (missing or empty fields)."""
+    return None not in row and all(v not in (None, "") for v in row.values())

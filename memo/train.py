@@ -14,7 +14,7 @@ from memo.errors import RunError
 from memo.networks import PolicyConfig, build_policy
 from memo.ppo import PPO, PPOConfig
 from memo.progress import Progress
-from memo.runs import Metrics, RunDir
+from memo.runs import Metrics, RunDir, global_rng_states, restore_global_rng_states
 
 
 @dataclass
@@ -94,6 +94,7 @@ def checkpoint_state(trainer: PPO, spec: RunSpec, pcfg: PolicyConfig, robot) -> 
         "robot": {"name": robot.name, "family": robot.spec.kind, "partition": robot.partition.to_dict()},
         "task": spec.task,
         "run": spec.to_dict(),
+        "global_rng": global_rng_states(),
     }
 
 
@@ -172,6 +173,7 @@ def train(
         ckpt = run.load_checkpoint()
         check_checkpoint_matches(ckpt, robot, pcfg, run.latest)
         trainer.load_state_dict(ckpt)
+        restore_global_rng_states(ckpt.get("global_rng"))
     else:
         run.write_config(spec.to_dict())
         run.write_robot(robot)

@@ -20,7 +20,7 @@ from memo.errors import RunError
 from memo.networks import PolicyConfig, build_policy
 from memo.normalize import RunningNorm
 from memo.ppo import PPO, PPOConfig
-from memo.runs import RunDir
+from memo.runs import RunDir, restore_global_rng_states
 from memo.train import NetConfig, RunSpec, check_same_robot, checkpoint_state, policy_config, run_ppo
 
 
@@ -152,7 +152,9 @@ def transfer(
     )
     trainer = PPO(env, policy, spec.ppo, seed=spec.seed, norm=norm)
     if resume:
-        trainer.load_state_dict(run.load_checkpoint())
+        ckpt = run.load_checkpoint()
+        trainer.load_state_dict(ckpt)
+        restore_global_rng_states(ckpt.get("global_rng"))
     else:
         run.write_config(spec.to_dict())
         run.write_robot(robot)

@@ -52,11 +52,16 @@ def build_policy(cfg: PolicyConfig) -> torch.nn.Module:
     from memo.networks.mlp import MLPPolicy
     from memo.networks.modular import ModularPolicy
 
-    if cfg.kind == "mlp":
-        return MLPPolicy(cfg)
-    if cfg.kind == "modular":
-        return ModularPolicy(cfg)
-    raise ValueError(f"unknown policy kind {cfg.kind!r}; expected 'mlp' or 'modular'")
+    if cfg.kind not in ("mlp", "modular"):
+        raise ValueError(f"unknown policy kind {cfg.kind!r}; expected 'mlp' or 'modular'")
+    # Orthogonal init (a QR) gives other bits on another thread count: initialise on one
+    # thread so a seed means the same weights on any machine and after any earlier work.
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        return MLPPolicy(cfg) if cfg.kind == "mlp" else ModularPolicy(cfg)
+    finally:
+        torch.set_num_threads(threads)
 
 
 def save_policy_config(cfg: PolicyConfig, path: Path) -> None:

@@ -1,0 +1,140 @@
+"""A run killed after a checkpoint and resumed with --resume ends exactly as one never stopped.
+
+Two ways of dying: a real SIGKILL of a `memo train` subprocess at an arbitrary point after its
+second checkpoint, and (deterministic, for every stage) the process dying right after its k-th
+checkpoint write, simulated in-process by making the (k+1)-th write raise.
+"""
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import torch
+from typer.testing import CliRunner
+
+from memo.cli import app
+from memo.runs import RunDir
+
+R = "robots/centipede-4.yaml"
+TINY = ["--num-envs", "2", "--num-steps", "32", "--minibatches", "2", "--epochs", "2", "--quiet"]
+TIMING = {"steps_per_s", "collect_s", "update_s", "seconds"}  # wall-clock columns differ run to run
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def run(*args):
+    r = CliRunner().invoke(app, [str(a) for a in args])
+    return r
+
+
+def _rows(run_dir: Path) -> list[dict]:
+    with (run_dir / "metrics.csv").open() as f:
+        return [{k: v for k, v in r.items() if k not in TIMING} for r in csv.DictReader(f)]
+
+
+def _weights(run_dir: Path) -> dict:
+    return torch.load(run_dir / "checkpoints/latest.pt", weights_only=False)["policy"]
+
+
+def assert_same_run(a: Path, b: Path) -> None:
+    ra, rb = _rows(a), _rows(b)
+    assert len(ra) == len(rb) and ra == rb
+    wa, wb = _weights(a), _weights(b)
+    assert wa.keys() == wb.keys()
+    for k in wa:
+        assert torch.equal(wa[k], wb[k]), k
+
+
+class _Died(Exception):
+    pass
+
+
+def run_killed_after(monkeypatch, k: int, *args) -> None:
+    """Run the CLI command in-process; it 'dies' when it tries to write checkpoint k + 1."""
+    calls = {"n": 0}
+    original = RunDir.save_checkpoint
+
+    def save(self, state, milestone=False):
+        if calls["n"] == k:
+            raise _Died
+        calls["n"] += 1
+        original(self, state, milestone)
+
+    with monkeypatch.context() as m:
+        m.setattr(RunDir, "save_checkpoint", save)
+        r = run(*args)
+    assert isinstance(r.exception, _Died), r.output
+
+
+@pytest.fixture(scope="module")
+def modular_run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("src") / "modular"
+    r = run("train", R, "--policy", "modular", "--steps", 64 * 3, "--out", d, *TINY)
+    assert r.exit_code == 0, r.output
+    return d
+
+
+@pytest.mark.parametrize("policy", ["mlp", "modular"])
+def test_train_resume_after_death_equals_uninterrupted(tmp_path, monkeypatch, policy):
+    cmd = ["train", R, "--policy", policy, "--steps", 64 * 5, *TINY]
+    assert run(*cmd, "--out", tmp_path / "full").exit_code == 0
+    run_killed_after(monkeypatch, 2, *cmd, "--out", tmp_path / "cut")
+    r = run(*cmd, "--out", tmp_path / "cut", "--resume")
+    assert r.exit_code == 0, r.output
+    assert_same_run(tmp_path / "full", tmp_path / "cut")
+
+
+def test_transfer_resume_after_death_equals_uninterrupted(tmp_path, monkeypatch, modular_run):
+    cmd = ["transfer", "--from", modular_run, "--to", "robots/centipede-6.yaml", "--steps", 64 * 4, *TINY]
+    assert run(*cmd, "--out", tmp_path / "full").exit_code == 0
+    run_killed_after(monkeypatch, 1, *cmd, "--out", tmp_path / "cut")
+    r = run(*cmd, "--out", tmp_path / "cut", "--resume")
+    assert r.exit_code == 0, r.output
+    assert_same_run(tmp_path / "full", tmp_path / "cut")
+
+
+def test_imitate_resume_after_death_equals_uninterrupted(tmp_path, monkeypatch, modular_run):
+    cmd = ["imitate", "--expert", modular_run, "--iterations", 4, "--steps-per-iter", 16]
+    cmd += ["--num-envs", 2, "--val-episodes", 2, "--batch-size", 32, "--quiet"]
+    assert run(*cmd, "--out", tmp_path / "full").exit_code == 0
+    run_killed_after(monkeypatch, 2, *cmd, "--out", tmp_path / "cut")
+    r = run(*cmd, "--out", tmp_path / "cut", "--resume")
+    assert r.exit_code == 0, r.output
+    assert_same_run(tmp_path / "full", tmp_path / "cut")
+    best = [
+        torch.load(d / "checkpoints/best.pt", weights_only=False)
+        for d in (tmp_path / "full", tmp_path / "cut")
+    ]
+    assert best[0]["iteration"] == best[1]["iteration"]
+
+
+def _memo(*args) -> list[str]:
+    return [sys.executable, "-c", "from memo.cli import app; app()", *map(str, args)]
+
+
+def test_train_resume_after_sigkill_equals_uninterrupted(tmp_path):
+    """A real kill: SIGKILL at whatever point the process reached after its 3rd metrics row."""
+    cmd = ["train", R, "--steps", 64 * 16, *TINY]
+    env = {**os.environ, "MEMO_THREADS": "1"}
+    full = subprocess.Popen(_memo(*cmd, "--out", tmp_path / "full"), cwd=ROOT, env=env)
+    cut = tmp_path / "cut"
+    proc = subprocess.Popen(_memo(*cmd, "--out", cut), cwd=ROOT, env=env, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        csv_path = cut / "metrics.csv"
+        if csv_path.is_file() and len(csv_path.read_text().splitlines()) >= 4:
+            break
+        time.sleep(0.005)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert proc.returncode == -signal.SIGKILL, "the run finished before it could be killed"
+    done = torch.load(cut / "checkpoints/latest.pt", weights_only=False)["update_idx"]
+    assert 2 <= done < 16  # 3 rows logged: checkpoint 2 at least
+    resumed = subprocess.run(_memo(*cmd, "--out", cut, "--resume"), cwd=ROOT, env=env, capture_output=True)
+    assert resumed.returncode == 0, resumed.stderr.decode()[-2000:]
+    assert full.wait() == 0
+    assert_same_run(tmp_path / "full", cut)
