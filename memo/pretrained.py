@@ -79,6 +79,15 @@ def _evaluate(run: RunDir, episodes: int) -> dict | None:
     return evaluate_run(run.path, episodes)
 
 
+def _rel(path) -> str:
+    """`path` relative to the working directory when inside it: experiment configs hold absolute
+    paths, which mean nothing on another machine."""
+    try:
+        return str(Path(path).resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
 def made_by(config: dict, run_path: Path) -> list[str]:
     """The `memo` commands equivalent to the ones that made the run, from its config.yaml
     (runs do not record their command line)."""
@@ -88,7 +97,7 @@ def made_by(config: dict, run_path: Path) -> list[str]:
         im = config["imitation"]
         ablation = im["penalty"] if im["penalty"] != "none" else ("none" if im["noise_std"] else "no-noise")
         lines.append(
-            f"memo imitate --expert {config['expert']} --out {run_path} --iterations {im['iterations']} "
+            f"memo imitate --expert {_rel(config['expert'])} --out {_rel(run_path)} --iterations {im['iterations']} "
             f"--steps-per-iter {im['steps_per_iter']} --num-envs {im['num_envs']} --lr {im['lr']} "
             f"--batch-size {im['batch_size']} --noise-std {im['noise_std']} --ablation {ablation} "
             f"--val-episodes {im['val_episodes']} --master-dim {im['net']['master_dim']} --seed {config['seed']}"
@@ -96,10 +105,10 @@ def made_by(config: dict, run_path: Path) -> list[str]:
         return lines
     p = config["ppo"]
     return [
-        f"memo {config['stage']} {config['robot']} --task {config['task']} --policy {config['policy']} "
+        f"memo {config['stage']} {_rel(config['robot'])} --task {config['task']} --policy {config['policy']} "
         f"--steps {p['total_steps']} --num-envs {p['num_envs']} --num-steps {p['num_steps']} "
         f"--minibatches {p['minibatches']} --epochs {p['epochs']} --lr {p['lr']} "
-        f"--seed {config['seed']} --out {run_path}"
+        f"--seed {config['seed']} --out {_rel(run_path)}"
     ]
 
 
@@ -132,7 +141,7 @@ def readme(name: str, config: dict, ckpt: dict, evaluation: dict | None, run_pat
 - return of this policy on its own robot: {ret}
 
 Made by (equivalent commands, reconstructed from the run's config.yaml), then
-`memo export-pretrained {run_path} --out pretrained/{name}`:
+`memo export-pretrained {_rel(run_path)} --out pretrained/{name}`:
 
 ```
 {commands}
