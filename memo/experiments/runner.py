@@ -154,7 +154,8 @@ def _run_locked(spec, scale, root, address, num_cpus, progress) -> dict:
         ray.shutdown()
     wall = time.perf_counter() - start
     summary = _summarise(spec, scale, jobs, results, wall, num_cpus or os.cpu_count() or 1)
-    atomic_write_text(root / SUMMARY, json.dumps(summary, indent=2))
+    if results:  # a rerun that reused everything keeps the summary of the run that did the work
+        atomic_write_text(root / SUMMARY, json.dumps(summary, indent=2))
     failed = [r for r in results if not r.ok]
     if failed:
         raise RunError("jobs failed:\n" + "\n".join(f"  {r.name}: {r.error}" for r in failed))

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
+from memo.errors import RunError
 from memo.experiments import report
 from memo.experiments.plan import plan
 from memo.experiments.spec import ExperimentSpec, load_experiment
-from memo.errors import RunError
 
 
 def test_steps_to_reach_first_crossing():
