@@ -86,6 +86,7 @@ class BatchedEnv:
         self._noise_scale = np.where(slide, SLIDE_NOISE_SCALE, 1.0) * task.reset_noise
         self.steps = np.zeros(num_envs, dtype=np.int64)
         self.task_control_dt = self.model.opt.timestep * task.frame_skip  # s per env step
+        self._init_obs_buffers()
         self._seed(seed)
 
     # -- setup ---------------------------------------------------------------------------------
@@ -95,6 +96,26 @@ class BatchedEnv:
         self._ctrl_half = (hi - lo) / 2 * self.options.ctrl_limit
         self._ctrl_half[self._broken] = 0.0
         self._ctrl_mid[self._broken] = 0.0
+
+    def _init_obs_buffers(self) -> None:
+        # _observe writes every part into one float64 buffer through these views, so a step
+        # costs a few numpy calls without temporaries (Python time here idles both physics
+        # threads). `.shape =` raises rather than silently copying if a view can't be made.
+        n, g, joints = self.num_envs, self.task.global_dim, len(self.idx.joint_body)
+        self._obs64 = np.zeros((n, self.obs_dim))
+        local = self._obs64[:, g:].reshape(n, joints, LOCAL_DIM)
+        self._global_out = self._obs64[:, :g]
+        self._angle, self._vel = local[:, :, 0], local[:, :, 1]
+        self._rel_rot = local[:, :, 2:11]
+        self._rel_rot.shape = (n, joints, 3, 3)
+        self._rel_pos = local[:, :, 11:14]
+        self._delta = np.empty((n, joints, 3))
+        # Row (j, c), column k of the joint bodies' rotations transposed, as flat xmat indices:
+        # one gather then one [3J, 3] @ [3, 3] product per env beats a broadcast 3x3 matmul.
+        body9 = self.idx.joint_body[:, None, None] * 9
+        self._rot_index = (body9 + np.arange(3)[None, None, :] * 3 + np.arange(3)[None, :, None]).reshape(
+            -1, 3
+        )
 
     def _seed(self, seed: int | None) -> None:
         if seed is None:
@@ -118,10 +139,10 @@ class BatchedEnv:
         before = self.task.snapshot(self.sim)
         self.batch.step(nstep=self.config.frame_skip, stage=int(mujoco.mjtStage.mjSTAGE_VEL))
         self.steps += 1
-        finite = np.isfinite(self.sim.qpos).all(axis=1) & np.isfinite(self.sim.qvel).all(axis=1)
-        terms = {
-            k: np.where(finite, v, 0.0) for k, v in self.task.reward_terms(self.sim, before, action).items()
-        }
+        finite = np.isfinite(self.batch.state).all(axis=1)  # every state row: qpos, qvel, act, ...
+        terms = self.task.reward_terms(self.sim, before, action)
+        if not finite.all():
+            terms = {k: np.where(finite, v, 0.0) for k, v in terms.items()}
         reward = sum(terms.values())
         terminated = self.task.terminated(self.sim) | ~finite
         truncated = (self.steps >= self.config.episode_steps) & ~terminated
@@ -186,21 +207,22 @@ class BatchedEnv:
     def _observe(self) -> np.ndarray:
         """float32 [N, obs_dim]: global part then each joint's 14-dim local part."""
         sim, idx = self.sim, self.idx
-        rot_t = sim.xmat[:, idx.root_body].reshape(-1, 1, 3, 3).transpose(0, 1, 3, 2)  # R_root^T
-        pos = sim.xpos[:, idx.root_body]
-        body_rot = sim.xmat[:, idx.joint_body].reshape(self.num_envs, -1, 3, 3)
-        rel_rot = (rot_t @ body_rot).reshape(self.num_envs, -1, 9)  # matmul beats einsum here
-        rel_pos = (rot_t[:, 0] @ (sim.xpos[:, idx.joint_body] - pos[:, None]).transpose(0, 2, 1)).transpose(
-            0, 2, 1
-        )
-        vel = sim.qvel[:, idx.joint_dof]
-        if self.options.drop_joint_velocities:
-            vel = np.zeros_like(vel)
-        local = np.concatenate([sim.qpos[:, idx.joint_qpos, None], vel[..., None], rel_rot, rel_pos], axis=2)
-        obs = np.concatenate([self.task.global_obs(sim), local.reshape(self.num_envs, -1)], axis=1)
+        n = self.num_envs
+        root_rot = sim.xmat[:, idx.root_body].reshape(n, 3, 3)  # R_root (a view)
+        # (R_root^T R_body)^T = R_body^T R_root for all joints at once, transposed back on copy
+        rot_t = sim.xmat.reshape(n, -1)[:, self._rot_index] @ root_rot  # [N, (joint, col), row]
+        self._rel_rot[:] = rot_t.reshape(n, -1, 3, 3).transpose(0, 1, 3, 2)
+        # R_root^T (p_body - p_root), as the row vector (p_body - p_root) R_root
+        np.subtract(sim.xpos[:, idx.joint_body], sim.xpos[:, idx.root_body, None], out=self._delta)
+        np.matmul(self._delta, root_rot, out=self._rel_pos)
+        self._angle[:] = sim.qpos[:, idx.joint_qpos]
+        if not self.options.drop_joint_velocities:  # else the buffer's zeros stay
+            self._vel[:] = sim.qvel[:, idx.joint_dof]
+        self._global_out[:] = self.task.global_obs(sim)
         if self.options.obs_noise_std > 0:
-            obs += self.options.obs_noise_std * np.stack([r.standard_normal(self.obs_dim) for r in self.rngs])
-        return obs.astype(np.float32)
+            noise = np.stack([r.standard_normal(self.obs_dim) for r in self.rngs])
+            return (self._obs64 + self.options.obs_noise_std * noise).astype(np.float32)
+        return self._obs64.astype(np.float32)
 
 
 def make_env(
