@@ -30,7 +30,7 @@ def ceiling(robot, task, num_envs, steps) -> float:
     return steps * num_envs / (time.perf_counter() - t)
 
 
-def memo_rate(robot, task, kind, num_envs, num_steps, minibatches, updates) -> float:
+def memo_rate(robot, task, kind, num_envs, num_steps, minibatches, updates, update_threads=0) -> float:
     import morphogen
     from memo.networks import build_policy
     from memo.ppo import PPO, PPOConfig
@@ -44,6 +44,7 @@ def memo_rate(robot, task, kind, num_envs, num_steps, minibatches, updates) -> f
         num_envs=num_envs,
         num_steps=num_steps,
         minibatches=minibatches,
+        **({"update_threads": update_threads} if update_threads else {}),
     )
     torch.manual_seed(0)
     trainer = PPO(env, build_policy(policy_config(kind, env, NetConfig())), cfg)
@@ -91,16 +92,23 @@ def main() -> None:
     ap.add_argument("--minibatches", type=int, default=4, help="8 x 256 / 4 = minibatch 512")
     ap.add_argument("--updates", type=int, default=6)
     ap.add_argument("--skip-sb3", action="store_true")
+    ap.add_argument(
+        "--update-threads",
+        type=int,
+        default=0,
+        help="memo's torch threads in the update (0: PPOConfig default)",
+    )
     a = ap.parse_args()
     mb = a.num_envs * a.num_steps // a.minibatches
     print(
-        f"{a.robot} {a.task}: {a.num_envs} envs x {a.num_steps} steps, minibatch {mb}, 10 epochs, {a.updates} updates"
+        f"{a.robot} {a.task}: {a.num_envs} envs x {a.num_steps} steps, minibatch {mb}, 10 epochs, "
+        f"{a.updates} updates, memo update threads {a.update_threads or 'default'}"
     )
     ceil = ceiling(a.robot, a.task, a.num_envs, a.num_steps * a.updates)
     rows = {"ceiling (no policy)": ceil}
     for kind in ("mlp", "modular"):
         rows[f"memo PPO {kind}"] = memo_rate(
-            a.robot, a.task, kind, a.num_envs, a.num_steps, a.minibatches, a.updates
+            a.robot, a.task, kind, a.num_envs, a.num_steps, a.minibatches, a.updates, a.update_threads
         )
     if not a.skip_sb3:
         rows["sb3 PPO mlp"] = sb3_rate(a.robot, a.task, a.num_envs, a.num_steps, mb, a.updates)

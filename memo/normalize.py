@@ -40,10 +40,11 @@ class RunningNorm:
             self._cache = (mean, inv)
         return self._cache
 
-    def __call__(self, x: torch.Tensor) -> torch.Tensor:
-        """x [..., dim] float32 tensor -> normalised tensor of the same shape."""
+    def __call__(self, x: torch.Tensor, out: torch.Tensor | None = None) -> torch.Tensor:
+        """x [..., dim] float32 tensor -> normalised tensor of the same shape (written into
+        `out` when given: no allocation in the rollout loop)."""
         mean, inv = self._tensors()
-        return ((x - mean) * inv).clamp_(-self.clip, self.clip)
+        return torch.sub(x, mean, out=out).mul_(inv).clamp_(-self.clip, self.clip)
 
     def state_dict(self) -> dict:
         return {
@@ -74,9 +75,26 @@ class ReturnScaler:
 
     def __call__(self, reward: np.ndarray, done: np.ndarray) -> np.ndarray:
         self.ret = self.ret * self.gamma + reward
-        self.stats.update(self.ret[:, None])
+        self._update_stats(self.ret)
         self.ret[done] = 0.0
         return reward / np.sqrt(self.stats.var[0] + self.eps)
+
+    def _update_stats(self, x: np.ndarray) -> None:
+        """RunningNorm.update for this one scalar in Python floats (called every env step, where
+        the general vector version's numpy overhead was ~5% of the rollout)."""
+        st = self.stats
+        if not st.update_mask[0]:
+            return
+        n = x.shape[0]
+        b_mean = float(x.sum()) / n
+        dev = x - b_mean
+        b_var = float(dev @ dev) / n
+        mean, var, count = float(st.mean[0]), float(st.var[0]), float(st.count[0])
+        delta, tot = b_mean - mean, count + n
+        st.mean[0] = mean + delta * n / tot
+        st.var[0] = (var * count + b_var * n + delta**2 * count * n / tot) / tot
+        st.count[0] = tot
+        st._cache = None
 
     def state_dict(self) -> dict:
         return {"ret": self.ret.copy(), "stats": self.stats.state_dict(), "gamma": self.gamma}

@@ -1,9 +1,14 @@
 """PPO on a batched env, readable top to bottom (CleanRL's ppo_continuous_action is the model).
 
 One iteration = `collect` (num_steps x num_envs transitions, one torch thread, no autograd) then
-`update` (epochs x minibatches of the clipped objective, two torch threads). Observations are
-normalised with running statistics frozen during a rollout and refreshed after it, so the
-policy sees in the update exactly what it saw when acting.
+`update` (epochs x minibatches of the clipped objective, `update_threads` torch threads).
+Observations are normalised with running statistics frozen during a rollout and refreshed after
+it, so the policy sees in the update exactly what it saw when acting.
+
+Where the time goes (docs/MEMO.md, "Speed"): the env step dominates collection, so the loop does
+per step only what the next action needs (normalise into a preallocated buffer, actor forward,
+sample with noise drawn for the whole rollout up front); values and log-probs are computed for
+the whole rollout in one batched call afterwards (the same function of the same inputs).
 """
 
 from __future__ import annotations
@@ -42,7 +47,10 @@ class PPOConfig:
     normalize_obs: bool = True  # running mean/std of observations, stored with the checkpoint
     scale_reward: bool = True  # divide rewards by the running std of the discounted return
     collect_threads: int = 1  # torch threads while stepping: more spin against MuJoCo's threads
-    update_threads: int = 1  # 2 was 50x slower on a loaded shared machine (OpenMP spin); see docs
+    # Torch threads for the update. 1 on purpose (docs/MEMO.md, "Speed"): on a quiet machine 2
+    # gave the MLP nothing and the modular policy's update -36%, but whenever anything else
+    # runs on the cores 2 OpenMP threads spin-wait for each other: updates 5-50x slower.
+    update_threads: int = 1
 
     @property
     def batch_size(self) -> int:
@@ -90,8 +98,15 @@ def gaussian_log_prob(actions: torch.Tensor, mean: torch.Tensor, log_std: torch.
     return (-0.5 * z.pow(2) - log_std - LOG_SQRT_2PI).sum(-1)
 
 
-def ppo_loss(policy: nn.Module, mb: dict[str, torch.Tensor], cfg: PPOConfig) -> tuple[torch.Tensor, dict]:
-    """Clipped surrogate + value loss - entropy bonus on one minibatch of [M, ...] tensors."""
+STAT_NAMES = ("pg_loss", "v_loss", "approx_kl", "clipfrac")
+
+
+def ppo_loss(
+    policy: nn.Module, mb: dict[str, torch.Tensor], cfg: PPOConfig
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """Clipped surrogate + value loss - entropy bonus on one minibatch of [M, ...] tensors.
+
+    Returns (loss, the detached STAT_NAMES values [4])."""
     mean = policy.action_mean(mb["obs"])
     logp = gaussian_log_prob(mb["actions"], mean, policy.log_std)
     log_ratio = logp - mb["logp"]
@@ -103,13 +118,15 @@ def ppo_loss(policy: nn.Module, mb: dict[str, torch.Tensor], cfg: PPOConfig) -> 
     v_loss = 0.5 * (policy.value(mb["obs"]) - mb["returns"]).pow(2).mean()
     entropy = (policy.log_std + 0.5 + LOG_SQRT_2PI).sum()
     loss = pg_loss + cfg.vf_coef * v_loss - cfg.ent_coef * entropy
-    with torch.no_grad():
-        stats = {
-            "pg_loss": pg_loss.item(),
-            "v_loss": v_loss.item(),
-            "approx_kl": ((ratio - 1) - log_ratio).mean().item(),
-            "clipfrac": ((ratio - 1).abs() > cfg.clip).float().mean().item(),
-        }
+    with torch.no_grad():  # a tensor, not floats: .item() per minibatch costs more than the math
+        stats = torch.stack(
+            [
+                pg_loss,
+                v_loss,
+                ((ratio - 1) - log_ratio).mean(),
+                ((ratio - 1).abs() > cfg.clip).float().mean(),
+            ]
+        )
     return loss, stats
 
 
@@ -132,7 +149,8 @@ class PPO:
     ):
         self.env, self.policy, self.cfg = env, policy, cfg
         self.params = [p for p in policy.parameters() if p.requires_grad]
-        self.opt = torch.optim.Adam(self.params, lr=cfg.lr, eps=1e-5)
+        # fused: one kernel for all parameters (the per-tensor loop cost ~1 ms per step)
+        self.opt = torch.optim.Adam(self.params, lr=cfg.lr, eps=1e-5, fused=True)
         self.norm = norm if norm is not None else RunningNorm(env.obs_dim)
         self.scaler = ReturnScaler(env.num_envs, cfg.gamma) if cfg.scale_reward else None
         self.gen = torch.Generator().manual_seed(seed)
@@ -211,37 +229,36 @@ class PPO:
         }
 
     def collect(self) -> tuple[dict[str, torch.Tensor], dict[str, list]]:
-        """num_steps x num_envs transitions -> rollout tensors [T, N, ...] and finished episodes."""
+        """num_steps x num_envs transitions -> rollout tensors [T, N, ...] and finished episodes.
+
+        The returned tensors are buffers reused by the next collect (update consumes them first).
+        """
         cfg, env, policy = self.cfg, self.env, self.policy
         T, N = cfg.num_steps, env.num_envs
-        buf = {
-            "obs": torch.zeros(T, N, env.obs_dim),
-            "actions": torch.zeros(T, N, env.act_dim),
-            "logp": torch.zeros(T, N),
-            "rewards": torch.zeros(T, N),
-            "dones": torch.zeros(T, N),
-            "values": torch.zeros(T, N),
-        }
-        raw_obs = np.zeros((T, N, env.obs_dim), dtype=np.float32)
+        buf, raw_obs = self._rollout_buffers(T, N, env.obs_dim, env.act_dim)
         episodes: dict[str, list] = {"return": [], "eval": [], "length": []}
         torch.set_num_threads(cfg.collect_threads)
+        # All the rollout's sampling noise in one draw: [T, N, A].
+        noise = torch.randn((T, N, env.act_dim), generator=self.gen)
         with torch.inference_mode():
             log_std = policy.log_std
             std = log_std.exp()
             for t in range(T):
                 raw_obs[t] = self.obs
-                obs = self._normalize(self.obs)
-                mean = policy.action_mean(obs)
-                action = mean + std * torch.randn(mean.shape, generator=self.gen)
-                buf["obs"][t], buf["actions"][t] = obs, action
-                buf["logp"][t] = gaussian_log_prob(action, mean, log_std)
-                buf["values"][t] = policy.value(obs)
+                obs = self._normalize(torch.from_numpy(raw_obs[t]), out=buf["obs"][t])
+                mean = buf["means"][t]
+                mean.copy_(policy.action_mean(obs))
+                action = torch.addcmul(mean, std, noise[t], out=buf["actions"][t])
                 self.obs, reward, term, trunc, info = env.step(action.clamp(-1.0, 1.0).numpy())
                 done = np.logical_or(term, trunc)
                 self._track_episodes(reward, info, done, episodes)
                 buf["rewards"][t] = self._bootstrapped_reward(reward, term, trunc, done, info)
-                buf["dones"][t] = torch.as_tensor(done, dtype=torch.float32)
-            last_value = policy.value(self._normalize(self.obs))
+                buf["dones"][t] = torch.from_numpy(done)
+            # Whole-rollout batched calls: nothing in the loop above depends on them.
+            flat_obs = buf["obs"].view(T * N, -1)
+            buf["values"].copy_(policy.value(flat_obs).view(T, N))
+            buf["logp"].copy_(gaussian_log_prob(buf["actions"], buf["means"], log_std))
+            last_value = policy.value(self._normalize(torch.from_numpy(self.obs)))
         self.global_step += T * N
         if cfg.normalize_obs:
             self.norm.update(raw_obs.reshape(T * N, -1))
@@ -249,11 +266,33 @@ class PPO:
             buf["rewards"], buf["values"], buf["dones"], last_value, cfg.gamma, cfg.gae_lambda
         )
         buf["adv"], buf["returns"] = adv, returns
-        return buf, episodes
+        return {k: v for k, v in buf.items() if k != "means"}, episodes
 
-    def _normalize(self, obs: np.ndarray) -> torch.Tensor:
+    def _rollout_buffers(self, T: int, N: int, obs_dim: int, act_dim: int) -> tuple[dict, np.ndarray]:
+        """Rollout tensors [T, N, ...] and the raw-obs array [T, N, obs_dim], allocated once.
+
+        Allocated outside inference mode: the update saves them for backward."""
+        key = (T, N, obs_dim, act_dim)
+        if getattr(self, "_buffers_key", None) != key:
+            self._buffers = {
+                "obs": torch.zeros(T, N, obs_dim),
+                "actions": torch.zeros(T, N, act_dim),
+                "means": torch.zeros(T, N, act_dim),
+                "logp": torch.zeros(T, N),
+                "rewards": torch.zeros(T, N),
+                "dones": torch.zeros(T, N),
+                "values": torch.zeros(T, N),
+            }
+            self._raw_obs = np.zeros((T, N, obs_dim), dtype=np.float32)
+            self._buffers_key = key
+        return self._buffers, self._raw_obs
+
+    def _normalize(self, obs, out: torch.Tensor | None = None) -> torch.Tensor:
+        """obs [B, obs_dim] (numpy or float32 tensor) -> normalised float32 tensor (into `out`)."""
         x = torch.as_tensor(obs, dtype=torch.float32)
-        return self.norm(x) if self.cfg.normalize_obs else x
+        if self.cfg.normalize_obs:
+            return self.norm(x, out=out)
+        return x if out is None else out.copy_(x)
 
     def _bootstrapped_reward(self, reward, term, trunc, done, info) -> torch.Tensor:
         """Scaled reward; a truncated (not terminated) episode adds gamma * V(final obs)."""
@@ -286,22 +325,22 @@ class PPO:
         flat = {k: v.reshape(cfg.batch_size, *v.shape[2:]) for k, v in rollout.items()}
         mb_size = cfg.batch_size // cfg.minibatches
         torch.set_num_threads(cfg.update_threads)
-        sums: dict[str, float] = {}
-        n = 0
+        stats: list[torch.Tensor] = []
         for _ in range(cfg.epochs):
+            # Shuffle once per epoch (one gather per tensor); minibatches are then contiguous
+            # slices: the same minibatches as indexing with perm[start:end] each time.
             perm = torch.randperm(cfg.batch_size, generator=self.gen)
+            shuffled = {k: v.index_select(0, perm) for k, v in flat.items()}
             for start in range(0, mb_size * cfg.minibatches, mb_size):
-                idx = perm[start : start + mb_size]
-                loss, stats = ppo_loss(self.policy, {k: v[idx] for k, v in flat.items()}, cfg)
+                mb = {k: v[start : start + mb_size] for k, v in shuffled.items()}
+                loss, mb_stats = ppo_loss(self.policy, mb, cfg)
                 self.opt.zero_grad(set_to_none=True)
                 loss.backward()
-                nn.utils.clip_grad_norm_(self.params, cfg.max_grad_norm)
+                nn.utils.clip_grad_norm_(self.params, cfg.max_grad_norm, foreach=True)
                 self.opt.step()
-                for k, v in stats.items():
-                    sums[k] = sums.get(k, 0.0) + v
-                n += 1
+                stats.append(mb_stats)
         torch.set_num_threads(cfg.collect_threads)
-        out = {k: v / n for k, v in sums.items()}
+        out = dict(zip(STAT_NAMES, torch.stack(stats).mean(0).tolist(), strict=True))
         var_y = flat["returns"].var()
         out["explained_var"] = (
             float(1 - (flat["returns"] - flat["values"]).var() / var_y) if var_y > 0 else float("nan")
