@@ -169,14 +169,7 @@ def train(
     env = make_env(robot, spec.task, spec.ppo.num_envs, spec.seed, spec.env_options)
     pcfg = policy_config(spec.policy, env, spec.net)
     trainer = PPO(env, build_policy(pcfg), spec.ppo, seed=spec.seed)
-    if resume:
-        ckpt = run.load_checkpoint()
-        check_checkpoint_matches(ckpt, robot, pcfg, run.latest)
-        trainer.load_state_dict(ckpt)
-        restore_global_rng_states(ckpt.get("global_rng"))
-    else:
-        run.write_config(spec.to_dict())
-        run.write_robot(robot)
+    start_or_resume(run, trainer, spec, pcfg, robot, resume)
     run_ppo(
         run,
         trainer,
@@ -186,3 +179,18 @@ def train(
         show_progress,
     )
     return run
+
+
+def start_or_resume(
+    run: RunDir, trainer: PPO, spec: RunSpec, pcfg: PolicyConfig, robot, resume: bool
+) -> None:
+    """Resume: restore the trainer from the run's checkpoint, after checking it is this robot's.
+    Fresh start: write the config and the robot the run uses."""
+    if resume:
+        ckpt = run.load_checkpoint()
+        check_checkpoint_matches(ckpt, robot, pcfg, run.latest)
+        trainer.load_state_dict(ckpt)
+        restore_global_rng_states(ckpt.get("global_rng"))
+    else:
+        run.write_config(spec.to_dict())
+        run.write_robot(robot)

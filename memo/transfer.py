@@ -20,8 +20,16 @@ from memo.errors import RunError
 from memo.networks import PolicyConfig, build_policy
 from memo.normalize import RunningNorm
 from memo.ppo import PPO, PPOConfig
-from memo.runs import RunDir, restore_global_rng_states
-from memo.train import NetConfig, RunSpec, check_same_robot, checkpoint_state, policy_config, run_ppo
+from memo.runs import RunDir
+from memo.train import (
+    NetConfig,
+    RunSpec,
+    check_same_robot,
+    checkpoint_state,
+    policy_config,
+    run_ppo,
+    start_or_resume,
+)
 
 
 def shared_types(src: PolicyConfig, dst: PolicyConfig, train_missing: bool) -> tuple[list[str], list[str]]:
@@ -151,13 +159,7 @@ def transfer(
         RunningNorm.from_state_dict(src_ckpt["normalizer"]), src_cfg, pcfg, load, freeze
     )
     trainer = PPO(env, policy, spec.ppo, seed=spec.seed, norm=norm)
-    if resume:
-        ckpt = run.load_checkpoint()
-        trainer.load_state_dict(ckpt)
-        restore_global_rng_states(ckpt.get("global_rng"))
-    else:
-        run.write_config(spec.to_dict())
-        run.write_robot(robot)
+    start_or_resume(run, trainer, spec, pcfg, robot, resume)
     run_ppo(
         run,
         trainer,

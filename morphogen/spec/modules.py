@@ -112,20 +112,13 @@ def _default_segment_joints() -> tuple[JointSpec, ...]:
     )
 
 
-class SegmentSpec(Spec):
-    """A body segment: a capsule (or box) along x, joined to the segment in front of it."""
+class _JointedBody(Spec):
+    """A module whose joints all sit on one body (segments, the claw's arm)."""
 
-    kind: Literal["segment"] = "segment"
-    type: Name = "segment"
-    shape: Literal["capsule", "box"] = "capsule"
-    length: Metres = 0.2
-    radius: Annotated[float, Field(gt=0.0, le=1.0, description="m; half-width for a box")] = 0.05
-    gap: Annotated[float, Field(ge=0.0, le=1.0, description="m between segments")] = 0.04
-    density: Density = 600.0
-    joints: tuple[JointSpec, ...] = Field(default_factory=_default_segment_joints)
+    joints: tuple[JointSpec, ...]
 
     @model_validator(mode="after")
-    def _check(self) -> SegmentSpec:
+    def _unique_joints(self) -> _JointedBody:
         names = [j.name for j in self.joints]
         if len(names) != len(set(names)):
             raise ValueError(f"joint names must be unique, got {names}")
@@ -139,6 +132,19 @@ class SegmentSpec(Spec):
     def structure(self) -> tuple[tuple[str, str], ...]:
         """(joint name, joint kind) in slot order: what same-type modules must share."""
         return tuple((j.name, j.kind) for j in self.joints)
+
+
+class SegmentSpec(_JointedBody):
+    """A body segment: a capsule (or box) along x, joined to the segment in front of it."""
+
+    kind: Literal["segment"] = "segment"
+    type: Name = "segment"
+    shape: Literal["capsule", "box"] = "capsule"
+    length: Metres = 0.2
+    radius: Annotated[float, Field(gt=0.0, le=1.0, description="m; half-width for a box")] = 0.05
+    gap: Annotated[float, Field(ge=0.0, le=1.0, description="m between segments")] = 0.04
+    density: Density = 600.0
+    joints: tuple[JointSpec, ...] = Field(default_factory=_default_segment_joints)
 
 
 class HeadSpec(Spec):
@@ -162,7 +168,7 @@ def _default_arm_joints() -> tuple[JointSpec, ...]:
     return (JointSpec(name="lift", kind="slide", axis=(0, 0, 1), range=(-0.25, 0.1), gear=40, damping=5.0),)
 
 
-class ArmSpec(Spec):
+class ArmSpec(_JointedBody):
     """The claw's base: a body hanging above the table carrying the palm on its joints."""
 
     kind: Literal["arm"] = "arm"
@@ -172,19 +178,7 @@ class ArmSpec(Spec):
     density: Density = 500.0
 
     @model_validator(mode="after")
-    def _check(self) -> ArmSpec:
+    def _needs_a_joint(self) -> ArmSpec:
         if not self.joints:
             raise ValueError("needs at least one joint (the lift), or the claw cannot lift")
-        names = [j.name for j in self.joints]
-        if len(names) != len(set(names)):
-            raise ValueError(f"joint names must be unique, got {names}")
         return self
-
-    @property
-    def slots(self) -> tuple[str, ...]:
-        return tuple(j.name for j in self.joints)
-
-    @property
-    def structure(self) -> tuple[tuple[str, str], ...]:
-        """(joint name, joint kind) in slot order: what same-type modules must share."""
-        return tuple((j.name, j.kind) for j in self.joints)
