@@ -80,25 +80,13 @@ def mirror_axis(axis, side: int) -> tuple[float, float, float]:
 
 
 def add_leg(ctx: BuildContext, parent: mujoco.MjsBody, name: str, leg: LegSpec, attach, side: int) -> None:
-    """A leg on the left (side=+1) or right (side=-1) of `parent`, a chain of capsule links."""
-    kind = ctx.default_class("leg")
-    body_parent, pos, joints, bodies = parent, attach, [], []
-    for link in leg.links:
-        body = body_parent.add_body(name=f"{name}/{link.name}", pos=list(pos), childclass=kind)
-        for joint in link.joints:
-            joints.append(ctx.add_joint(body, name, joint, mirror_axis(joint.axis, side), kind))
-        p = math.radians(link.pitch)
-        end = np.array([0.0, side * math.cos(p), -math.sin(p)]) * link.length
-        body.add_geom(
-            name=f"{name}/{link.name}",
-            type=CAPSULE,
-            fromto=[0, 0, 0, *end],
-            size=[link.radius, 0, 0],
-            density=leg.density,
-        )
-        bodies.append(body.name)
-        body_parent, pos = body, end
-    ctx.add_module(name, leg.type, _structure(_chain_joints(leg)), joints, bodies)
+    """A leg on the left (side=+1) or right (side=-1) of `parent`, a chain of capsule links
+    going outward along +-y; the right leg is the mirror image of the left."""
+
+    def outward(pitch: float) -> np.ndarray:
+        return np.array([0.0, side * math.cos(pitch), -math.sin(pitch)])
+
+    _add_link_chain(ctx, parent, name, leg, "leg", attach, None, outward, lambda a: mirror_axis(a, side))
 
 
 def leg_drop(leg: LegSpec) -> float:
@@ -128,32 +116,53 @@ def add_finger(
     ctx: BuildContext, palm: mujoco.MjsBody, name: str, finger: FingerSpec, palm_spec: PalmSpec, angle: float
 ) -> None:
     """A finger on the palm's rim at `angle` (rad); its x axis points radially outward."""
-    kind = ctx.default_class("finger")
     quat = [math.cos(angle / 2), 0, 0, math.sin(angle / 2)]
-    base_pos = [
-        palm_spec.radius * math.cos(angle),
-        palm_spec.radius * math.sin(angle),
-        -palm_spec.thickness / 2,
-    ]
-    body_parent, pos, q, joints, bodies = palm, base_pos, quat, [], []
-    for link in finger.links:
+    base = [palm_spec.radius * math.cos(angle), palm_spec.radius * math.sin(angle), -palm_spec.thickness / 2]
+
+    def outward(pitch: float) -> np.ndarray:
+        return np.array([math.cos(pitch), 0.0, -math.sin(pitch)])
+
+    # Claws hang from a fixed arm; gravity compensation keeps the fingers from sagging at rest.
+    _add_link_chain(ctx, palm, name, finger, "finger", base, quat, outward, lambda a: a, gravcomp=1.0)
+
+
+def _add_link_chain(
+    ctx: BuildContext,
+    parent: mujoco.MjsBody,
+    name: str,
+    chain,
+    kind: str,
+    base_pos,
+    base_quat,
+    outward,
+    axis_of,
+    gravcomp: float = 0.0,
+) -> None:
+    """A serial chain of capsule links (a leg or a finger) recorded as one module.
+
+    Link k is a body at the end of link k-1 (the first at `base_pos`, rotated by `base_quat`),
+    carrying its joints (axes mapped by `axis_of`) and a capsule along `outward(pitch)`."""
+    ctx.default_class(kind)
+    body_parent, pos, quat, joints, bodies = parent, base_pos, base_quat, [], []
+    for link in chain.links:
+        frame = {"quat": quat} if quat is not None else {}
+        extra = {"gravcomp": gravcomp} if gravcomp else {}
         body = body_parent.add_body(
-            name=f"{name}/{link.name}", pos=list(pos), quat=q, childclass=kind, gravcomp=1.0
+            name=f"{name}/{link.name}", pos=list(pos), childclass=kind, **frame, **extra
         )
         for joint in link.joints:
-            joints.append(ctx.add_joint(body, name, joint, joint.axis, kind))
-        p = math.radians(link.pitch)
-        end = np.array([math.cos(p), 0.0, -math.sin(p)]) * link.length
+            joints.append(ctx.add_joint(body, name, joint, axis_of(joint.axis), kind))
+        end = outward(math.radians(link.pitch)) * link.length
         body.add_geom(
             name=f"{name}/{link.name}",
             type=CAPSULE,
             fromto=[0, 0, 0, *end],
             size=[link.radius, 0, 0],
-            density=finger.density,
+            density=chain.density,
         )
         bodies.append(body.name)
-        body_parent, pos, q = body, end, [1, 0, 0, 0]
-    ctx.add_module(name, finger.type, _structure(_chain_joints(finger)), joints, bodies)
+        body_parent, pos, quat = body, end, None
+    ctx.add_module(name, chain.type, _structure(_chain_joints(chain)), joints, bodies)
 
 
 def _chain_joints(chain) -> list[JointSpec]:
