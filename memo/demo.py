@@ -28,7 +28,7 @@ RUNS = {"memo": "memo", "rl-mlp": "rl-mlp"}  # method -> sub-directory of OUT
 class DemoResult:
     out: Path
     rows: list[report.Row]  # per method: final return, steps to reach RL (MLP)'s final return
-    ratio: float | None  # RL (MLP)'s steps to its final return / MeMo's steps to it
+    ratio: float | None  # RL (MLP)'s budget / MeMo's steps to reach RL (MLP)'s final return
     png: Path
     csv: Path
     markdown: Path

@@ -65,7 +65,12 @@ class Row:
 
 
 def comparison(curves: dict[str, Curve]) -> tuple[list[Row], str | None, float | None]:
-    """Rows per method, the best baseline's name, and MeMo's sample-efficiency ratio to it."""
+    """Rows per method, the best baseline's name, and MeMo's sample-efficiency ratio to it.
+
+    The ratio is the paper's: the best baseline's whole budget (the last step of its curve, where
+    its final return is by definition reached) over the steps MeMo needs to reach that return.
+    (The baseline's own first crossing of its final return is a poor denominator: a curve that
+    starts near its end value, as a baseline that does not learn does, "reaches" it at once.)"""
     baselines = {m: c for m, c in curves.items() if m in BASELINES}
     best = max(baselines, key=lambda m: final_return(baselines[m])) if baselines else None
     target = final_return(baselines[best]) if best else None
@@ -76,9 +81,8 @@ def comparison(curves: dict[str, Curve]) -> tuple[list[Row], str | None, float |
     ratio = None
     if best and "memo" in curves:
         memo_steps = next(r.steps_to_best_baseline for r in rows if r.method == "memo")
-        base_steps = next(r.steps_to_best_baseline for r in rows if r.method == best)
-        if memo_steps and base_steps:
-            ratio = base_steps / memo_steps
+        if memo_steps:
+            ratio = float(curves[best].steps[-1]) / memo_steps
     return rows, best, ratio
 
 

@@ -39,7 +39,7 @@ def test_comparison_ratio_against_best_baseline():
         "rl-mlp": _curve(steps, [0, 1, 2, 4, 4, 4]),
         # final 2.0: the weaker baseline
         "rl-modular": _curve(steps, [0, 1, 2, 2, 2, 2]),
-        # reaches 4.0 at 100: 3x fewer steps than the best baseline
+        # reaches 4.0 at 100: the best baseline spent its whole budget (500) getting there
         "memo": _curve(steps, [0, 4, 5, 6, 6, 6]),
     }
     rows, best, ratio = report.comparison(curves)
@@ -48,9 +48,16 @@ def test_comparison_ratio_against_best_baseline():
     assert by["memo"].steps_to_best_baseline == 100
     assert by["rl-mlp"].steps_to_best_baseline == 300
     assert by["rl-modular"].steps_to_best_baseline is None
-    assert ratio == pytest.approx(3.0)
+    assert ratio == pytest.approx(5.0)  # the paper's ratio: baseline budget 500 / MeMo's 100
     table = report.markdown_table("t", rows, best, ratio, "budget")
-    assert "| memo | 6.00 +- 0.00 | 3 | 100 |" in table and "3.00x" in table and "| never |" in table
+    assert "| memo | 6.00 +- 0.00 | 3 | 100 |" in table and "5.00x" in table and "| never |" in table
+
+
+def test_ratio_undefined_when_memo_never_reaches_the_best_baseline():
+    steps = [0, 100, 200, 300]
+    curves = {"rl-modular": _curve(steps, [0, 5, 9, 10]), "memo": _curve(steps, [0, 1, 2, 3])}
+    _, best, ratio = report.comparison(curves)
+    assert best == "rl-modular" and ratio is None
 
 
 def test_plan_shares_pretraining_and_orders_dependencies(tmp_path):
@@ -58,7 +65,9 @@ def test_plan_shares_pretraining_and_orders_dependencies(tmp_path):
     jobs = plan(spec, "smoke", tmp_path)
     names = [j.name for j in jobs]
     assert names.count("pretrain/expert") == 1  # one expert for memo and both ablations
-    assert {"pretrain/memo", "pretrain/memo-no-noise", "pretrain/memo-l1", "pretrain/rl-modular"} <= set(names)
+    assert {"pretrain/memo", "pretrain/memo-no-noise", "pretrain/memo-l1", "pretrain/rl-modular"} <= set(
+        names
+    )
     transfers = [j for j in jobs if j.name.startswith("transfer/")]
     assert len(transfers) == len(spec.methods) * len(spec.seeds)
     for i, job in enumerate(jobs):  # every dependency is listed before its dependant
@@ -69,7 +78,9 @@ def test_plan_shares_pretraining_and_orders_dependencies(tmp_path):
 
 def test_bad_spec_names_the_file_and_field(tmp_path):
     bad = tmp_path / "bad.yaml"
-    bad.write_text("name: x\ntrain_robot: nowhere.yaml\ntransfer_robots: []\ntask: t\nmethods: [magic]\nseeds: [0]\nscales: {}\n")
+    bad.write_text(
+        "name: x\ntrain_robot: nowhere.yaml\ntransfer_robots: []\ntask: t\nmethods: [magic]\nseeds: [0]\nscales: {}\n"
+    )
     with pytest.raises(RunError) as err:
         load_experiment(bad)
     msg = str(err.value)
