@@ -107,9 +107,10 @@ def markdown_table(title: str, rows: list[Row], best: str | None, ratio: float |
     ]
     lines += [
         "",
-        f"MeMo's sample-efficiency ratio to the best baseline: **{ratio:.2f}x**"
+        f"MeMo's sample-efficiency ratio to the best baseline (its budget / MeMo's steps to reach its "
+        f"final return): **{ratio:.2f}x**"
         if ratio
-        else "MeMo's sample-efficiency ratio to the best baseline: not defined (MeMo or the baseline never reached it)",
+        else "MeMo's sample-efficiency ratio to the best baseline: not defined (MeMo never reached its final return)",
     ]
     return "\n".join(lines) + "\n"
 
