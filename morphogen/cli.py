@@ -53,12 +53,22 @@ def build_cmd(
     check: bool = typer.Option(True, help="Simulate 1 s of random control and refuse unstable designs"),
 ) -> None:
     """Build robots and write robot.xml, scene.xml, partition.json and spec.yaml for each."""
+    extras = Extras(urdf=urdf, mesh=mesh, render=render)
+
+    def build_and_write(path: Path):
+        robot = _load(path, check)
+        return robot, write_robot(robot, out_dir, extras)
+
+    _for_each_robot(robots, build_and_write)
+
+
+def _for_each_robot(paths: list[Path], make) -> None:
+    """`make(path) -> (robot, folder or None)` for every path; every failure reported, then one
+    summary table of what succeeded, and a non-zero exit if anything failed."""
     built, failed = [], False
-    for path in robots:
+    for path in paths:
         try:
-            robot = _load(path, check)
-            folder = write_robot(robot, out_dir, Extras(urdf=urdf, mesh=mesh, render=render))
-            built.append((robot, folder))
+            built.append(make(path))
         except MorphogenError as error:
             _report(error.problems)
             failed = True
@@ -89,17 +99,7 @@ def validate(
 @app.command()
 def summary(robots: list[Path] = typer.Argument(..., help="Robot YAML files")) -> None:
     """Build robots in memory (nothing written) and print a summary of each."""
-    built, failed = [], False
-    for path in robots:
-        try:
-            built.append((build_file(path), None))
-        except MorphogenError as error:
-            _report(error.problems)
-            failed = True
-    if built:
-        out.print(_summary_table(built))
-    if failed:
-        raise typer.Exit(EXIT_INVALID)
+    _for_each_robot(robots, lambda path: (build_file(path), None))
 
 
 @app.command("diff")
