@@ -14,6 +14,8 @@ import fcntl
 import json
 import os
 import resource
+import shutil
+import socket
 import subprocess
 import sys
 import time
@@ -30,11 +32,14 @@ SUMMARY = "experiment-summary.json"
 
 
 def job_status(root: Path, job: Job) -> str:
-    """'done', 'interrupted' (run dir without marker) or 'new'."""
+    """'done', 'interrupted' (a checkpoint but no marker), 'stillborn' (killed before its first
+    checkpoint: only the config it wrote at start, nothing to resume) or 'new'."""
     run = root / job.name
     if (run / DONE_MARKER).is_file():
         return "done"
-    return "interrupted" if run.exists() else "new"
+    if (run / "checkpoints" / "latest.pt").is_file():
+        return "interrupted"
+    return "stillborn" if run.exists() else "new"
 
 
 @dataclass(frozen=True)
@@ -60,10 +65,40 @@ def _die_with_parent() -> None:
         pass
 
 
-def run_job(job: Job, root: str, threads: int = 1) -> JobResult:
+def _alive(driver: tuple[str, int] | None) -> bool:
+    """Whether the `memo experiment run` that submitted this job still runs (when it is on this
+    host; on other hosts of a cluster, Ray's own cleanup applies)."""
+    if driver is None or driver[0] != socket.gethostname():
+        return True
+    try:
+        os.kill(driver[1], 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _wait_unless_orphaned(proc: subprocess.Popen, driver: tuple[str, int] | None) -> None:
+    """Wait for the job; kill it if the experiment was killed meanwhile: a Ray worker can outlive
+    its driver for a while, and a rerun would then find two writers in one run directory."""
+    while proc.poll() is None:
+        if not _alive(driver):
+            proc.kill()
+            proc.wait()
+            return
+        time.sleep(0.2)
+
+
+def run_job(job: Job, root: str, threads: int = 1, driver: tuple[str, int] | None = None) -> JobResult:
     """Run one job's `memo` command to completion in a child process (Ray calls this)."""
+    if not _alive(driver):
+        return JobResult(job.name, False, False, 0.0, 0.0, "", "the experiment that submitted it is gone")
     root_path = Path(root)
-    resumed = job_status(root_path, job) == "interrupted"
+    status = job_status(root_path, job)
+    if status == "stillborn":  # start over: `memo` refuses to overwrite, and there is nothing to keep
+        shutil.rmtree(root_path / job.name)
+    resumed = status == "interrupted"
     log = root_path / "logs" / f"{job.name.replace('/', '__')}.log"
     log.parent.mkdir(parents=True, exist_ok=True)
     cmd = [sys.executable, "-m", "memo.cli", *job.args, "--quiet", *(["--resume"] if resumed else [])]
@@ -73,7 +108,8 @@ def run_job(job: Job, root: str, threads: int = 1) -> JobResult:
     with open(log, "a") as f:
         f.write(f"$ {' '.join(cmd)}\n")
         f.flush()
-        proc = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, env=env, preexec_fn=_die_with_parent)
+        proc = subprocess.Popen(cmd, stdout=f, stderr=subprocess.STDOUT, env=env, preexec_fn=_die_with_parent)
+        _wait_unless_orphaned(proc, driver)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     wall = time.perf_counter() - start
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -86,7 +122,7 @@ def run_job(job: Job, root: str, threads: int = 1) -> JobResult:
         str(log),
         "" if proc.returncode == 0 else f"exit {proc.returncode}; see {log}",
     )
-    if result.ok:
+    if result.ok and _alive(driver):  # an orphan's result is not trusted: the rerun redoes it
         atomic_write_text(root_path / job.name / DONE_MARKER, json.dumps(asdict(result), indent=2))
     return result
 
@@ -144,11 +180,12 @@ def _run_locked(spec, scale, root, address, num_cpus, progress) -> dict:
     ray = _init_ray(address, num_cpus)
     remote = ray.remote(num_cpus=1, max_retries=0)(_run_after)
     refs: dict[str, object] = {}
+    driver = (socket.gethostname(), os.getpid())
     start = time.perf_counter()
     try:
         for job in pending:  # plan() lists dependencies before dependants
             deps = [refs[d] for d in job.after if d in refs]
-            refs[job.name] = remote.remote(job, str(root), *deps)
+            refs[job.name] = remote.remote(job, str(root), driver, *deps)
         results = _collect(ray, refs, progress)
     finally:
         ray.shutdown()
@@ -162,12 +199,12 @@ def _run_locked(spec, scale, root, address, num_cpus, progress) -> dict:
     return summary
 
 
-def _run_after(job: Job, root: str, *deps: JobResult) -> JobResult:
+def _run_after(job: Job, root: str, driver: tuple[str, int], *deps: JobResult) -> JobResult:
     """Run `job` once the jobs it needs have finished (Ray passes their results as `deps`)."""
     broken = [d.name for d in deps if not d.ok]
     if broken:
         return JobResult(job.name, False, False, 0.0, 0.0, "", f"skipped: {broken} failed")
-    return run_job(job, root)
+    return run_job(job, root, driver=driver)
 
 
 def _collect(ray, refs: dict[str, object], progress) -> list[JobResult]:
