@@ -4,10 +4,14 @@
 
 For each robot and N, all measured in this run on the same scene model and frame skip:
   ceiling  bare `mj_step(model, data, frame_skip)` loops over N MjData on 2 Python threads
-           (mj_step releases the GIL), random controls, no observations; each MjData goes back
-           to the home keyframe every episode_steps control steps, as the env's episodes do, so
-           both simulate the same states (a robot lying on the floor after hundreds of steps of
-           random control has other contacts, and another cost, than one standing);
+           (mj_step releases the GIL), no observations, no rewards, replaying the env's own
+           physics exactly: MjData i gets env i's actions (same table, mapped onto the
+           ctrlrange as the env maps them) and is reset, with the env's seeded reset noise,
+           at the steps where env i's episodes ended in a recording run of the env. So both
+           simulate the same states, bit for bit (checked before timing): the ratio is the
+           env's overhead and nothing else. (States matter: a robot lying on its back has other
+           contacts, and another cost, than one standing; N copies driven by one control row
+           are N identical, cheaper sims, which this benchmark's first version timed.);
   batched  `make_env(..., num_envs=N).step(random actions)`: physics + obs + reward + resets;
   gym      `gymnasium.make("morphogen/...-v0")` single env, with Gymnasium's default wrappers.
 Rates are env control steps per second (one control step = frame_skip physics steps), medians;
@@ -52,49 +56,80 @@ def _timed(run_steps, n_per_call: int, seconds: float) -> float:
     return k * n_per_call / (time.perf_counter() - t)
 
 
-def ceiling(
-    model: mujoco.MjModel, n: int, frame_skip: int, episode_steps: int, seconds: float, nthread: int = 2
-) -> float:
-    """Env steps/s of bare mj_step loops over n MjData split across nthread Python threads."""
-    datas = [mujoco.MjData(model) for _ in range(n)]
-    for d in datas:
-        mujoco.mj_resetDataKeyframe(model, d, model.key("home").id)
-    ctrl = np.random.default_rng(0).uniform(-1, 1, (64, model.nu))
-    shares = [datas[i::nthread] for i in range(nthread)]
+class Ceiling:
+    """Bare mj_step loops replaying `env`'s physics for `actions` (see the module docstring)."""
 
-    home = model.key("home").id
-    clock = [0]  # control steps since the last reset, shared by the threads' loops
+    def __init__(self, env, actions: np.ndarray, record_steps: int, nthread: int = 2):
+        self.model, self.n, self.nthread = env.model, env.num_envs, nthread
+        self.frame_skip, self.home = env.config.frame_skip, env.model.key("home").id
+        self.joint_qpos, self.noise_scale = env.idx.joint_qpos, env.reset_noise_scale
+        lo, hi = self.model.actuator_ctrlrange[env.idx.actuator].T
+        self.ctrl = np.zeros((len(actions), self.n, self.model.nu))  # [table step, env, actuator]
+        self.ctrl[:, :, env.idx.actuator] = (lo + hi) / 2 + (hi - lo) / 2 * actions
+        # reset_at[t, i]: env i starts an episode at step t (every env does at t = 0)
+        env.reset(seed=0)
+        self.reset_at = np.ones((record_steps, self.n), dtype=bool)
+        for t in range(1, record_steps):
+            _, _, terminated, truncated, _ = env.step(actions[(t - 1) % len(actions)])
+            self.reset_at[t] = terminated | truncated
+        self.final_qpos = env.sim.qpos.copy()  # after record_steps - 1 steps, for check()
+        # Allocated once, outside the timing: every run starts by resetting each one (t = 0).
+        self.datas = [mujoco.MjData(self.model) for _ in range(self.n)]
 
-    def loop(share, k):
-        for step in range(k):
-            reset = (clock[0] + step) % episode_steps == 0
-            for d in share:
-                if reset:
-                    mujoco.mj_resetDataKeyframe(model, d, home)
-                d.ctrl[:] = ctrl[step % 64]
-                mujoco.mj_step(model, d, frame_skip)
+    def run(self, steps: int) -> list[mujoco.MjData]:
+        """Step the MjData copies `steps` control steps from the start, on nthread threads."""
+        if steps > len(self.reset_at):
+            raise RuntimeError(f"ceiling needs {steps} recorded steps, has {len(self.reset_at)}: record more")
+        datas = self.datas
+        rngs = [np.random.default_rng(i) for i in range(self.n)]  # the env's, seeded 0 + i
+
+        def loop(ids):
+            for t in range(steps):
+                for i in ids:
+                    d = datas[i]
+                    if self.reset_at[t, i]:
+                        mujoco.mj_resetDataKeyframe(self.model, d, self.home)
+                        d.qpos[self.joint_qpos] += (
+                            rngs[i].uniform(-1, 1, len(self.noise_scale)) * self.noise_scale
+                        )
+                    d.ctrl[:] = self.ctrl[t % len(self.ctrl), i]
+                    mujoco.mj_step(self.model, d, self.frame_skip)
+
+        threads = [
+            threading.Thread(target=loop, args=(range(k, self.n, self.nthread),)) for k in range(self.nthread)
+        ]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join()
+        return datas
+
+    def check(self) -> None:
+        """The replay ends in the env's final state, bit for bit, or the ratio means nothing.
+
+        Envs whose episode ended on the last recorded step are left out: the env has already
+        reset them (autoreset); the replay would only at its next step."""
+        datas = self.run(len(self.reset_at) - 1)
+        same = ~self.reset_at[-1]
+        qpos = np.stack([d.qpos for d in datas])[same]
+        if not np.array_equal(qpos, self.final_qpos[same]):
+            gap = np.abs(qpos - self.final_qpos[same]).max()
+            raise AssertionError(f"ceiling replay left the env's trajectory (max |dq| {gap:.3g})")
+
+    def rate(self, seconds: float) -> float:
+        return _timed(lambda k: self.run(k), self.n, seconds)
+
+
+def batched(env, actions: np.ndarray, seconds: float) -> float:
+    env.reset(seed=0)
+    steps = [0]
 
     def run(k):
-        threads = [threading.Thread(target=loop, args=(s, k)) for s in shares]
-        for t in threads:
-            t.start()
-        for t in threads:
-            t.join()
-        clock[0] += k
+        for _ in range(k):
+            env.step(actions[steps[0] % len(actions)])
+            steps[0] += 1
 
-    return _timed(run, n, seconds)
-
-
-def batched(robot, task: str, n: int, seconds: float) -> tuple[float, mujoco.MjModel, int, int]:
-    env = make_env(robot, task, num_envs=n, seed=0)
-    env.reset()
-    actions = np.random.default_rng(0).uniform(-1, 1, (64, n, env.act_dim))
-
-    def run(k):
-        for step in range(k):
-            env.step(actions[step % 64])
-
-    return _timed(run, n, seconds), env.model, env.config.frame_skip, env.config.episode_steps
+    return _timed(run, env.num_envs, seconds)
 
 
 def gym_single(path: Path, task: str, env_id: str, seconds: float) -> float:
@@ -116,6 +151,11 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=0.6, help="length of each timed run")
     parser.add_argument("--repeats", type=int, default=3, help="median over this many runs")
     parser.add_argument("--envs", type=int, nargs="+", default=[8, 16, 32])
+    parser.add_argument(
+        "--shared-controls",
+        action="store_true",
+        help="ceiling: one control row for all copies, no reset noise",
+    )
     args = parser.parse_args()
     med = lambda f: statistics.median(f() for _ in range(args.repeats))  # noqa: E731
     print(
@@ -129,10 +169,18 @@ def main() -> None:
         for n in args.envs:
             # Ceiling and batched alternate, and the ratio is taken per pair, so load from other
             # processes on the shared cores drifts out of the ratio rather than into it.
+            env = make_env(robot, task, num_envs=n, seed=0)
+            actions = np.random.default_rng(0).uniform(-1, 1, (64, n, env.act_dim))
+            first = batched(env, actions, args.seconds)
+            # The ceiling's timed runs are a few times seconds * rate long, so record beyond that.
+            ceil = Ceiling(
+                make_env(robot, task, num_envs=n, seed=0), actions, int(8 * args.seconds * first / n) + 64
+            )
+            ceil.check()
             pairs = []
             for _ in range(args.repeats):
-                rate, model, fs, episode = batched(robot, task, n, args.seconds)
-                pairs.append((ceiling(model, n, fs, episode, args.seconds), rate))
+                rate = batched(env, actions, args.seconds)
+                pairs.append((ceil.rate(args.seconds), rate))
             c = statistics.median(p[0] for p in pairs)
             b = statistics.median(p[1] for p in pairs)
             ratio = statistics.median(p[1] / p[0] for p in pairs)

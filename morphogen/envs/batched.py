@@ -1,8 +1,8 @@
 """A batched env: N copies of one scene stepped together by `mujoco.batch.Batch`.
 
-Physics runs on `nthread` C threads (the GIL is released); observations and rewards are built
-with vectorised numpy from the batch's bound [N, ...] arrays, so Python cost is per batch, not
-per env. Finished envs reset automatically. Env i draws its reset and observation noise from
+Physics runs on `nthread` C threads (the GIL is released); controls, observations and rewards
+are read and written straight from the batch's bound [N, ...] arrays by compiled kernels
+(`kernels.py`, the tasks' own), so a step's Python cost is a few calls per batch, not per env. Finished envs reset automatically. Env i draws its reset and observation noise from
 its own `np.random.default_rng(seed + i)`, so it replays exactly like a single env seeded
 `seed + i` (gymnasium's vector-env convention).
 
@@ -21,6 +21,7 @@ import mujoco.batch
 import numpy as np
 
 from morphogen.build.assemble import BuiltRobot
+from morphogen.envs import kernels
 from morphogen.envs.options import EnvOptions, apply_to_model, broken_actuators
 from morphogen.envs.structure import ObservationStructure
 from morphogen.tasks import Grasp, Locomotion, get_task
@@ -29,6 +30,17 @@ LOCAL_FIELDS = (("angle", 1), ("velocity", 1), ("body_rotation", 9), ("body_posi
 LOCAL_DIM = sum(n for _, n in LOCAL_FIELDS)
 _BOUND = ("qpos", "qvel", "ctrl", "xpos", "xmat")
 _BOUND_GRASP = ("cvel", "subtree_com", "geom_xpos")
+_STAGE_VEL = int(mujoco.mjtStage.mjSTAGE_VEL)
+_BAD_WARNINGS = np.array(
+    [
+        int(w)
+        for w in (
+            mujoco.mjtWarning.mjWARN_BADQPOS,
+            mujoco.mjtWarning.mjWARN_BADQVEL,
+            mujoco.mjtWarning.mjWARN_BADQACC,
+        )
+    ]
+)
 SLIDE_NOISE_SCALE = 0.1  # reset noise on slide joints is r * 0.1 m (r is in rad for hinges)
 
 
@@ -83,7 +95,8 @@ class BatchedEnv:
         self.obs_dim, self.act_dim = self.observation_structure.size, len(self.idx.actuator)
         self.home = self.model.key("home").id
         slide = self.model.jnt_type[self.model.dof_jntid[self.idx.joint_dof]] == mujoco.mjtJoint.mjJNT_SLIDE
-        self._noise_scale = np.where(slide, SLIDE_NOISE_SCALE, 1.0) * task.reset_noise
+        # A reset adds uniform(-1, 1) * reset_noise_scale to each partition joint's qpos.
+        self.reset_noise_scale = np.where(slide, SLIDE_NOISE_SCALE, 1.0) * task.reset_noise
         self.steps = np.zeros(num_envs, dtype=np.int64)
         self.task_control_dt = self.model.opt.timestep * task.frame_skip  # s per env step
         self._init_obs_buffers()
@@ -98,24 +111,15 @@ class BatchedEnv:
         self._ctrl_mid[self._broken] = 0.0
 
     def _init_obs_buffers(self) -> None:
-        # _observe writes every part into one float64 buffer through these views, so a step
-        # costs a few numpy calls without temporaries (Python time here idles both physics
-        # threads). `.shape =` raises rather than silently copying if a view can't be made.
+        # The kernels write every part of the observation into one float64 buffer through these
+        # views, and the clipped actions into _action, so a step allocates almost nothing.
         n, g, joints = self.num_envs, self.task.global_dim, len(self.idx.joint_body)
         self._obs64 = np.zeros((n, self.obs_dim))
-        local = self._obs64[:, g:].reshape(n, joints, LOCAL_DIM)
         self._global_out = self._obs64[:, :g]
-        self._angle, self._vel = local[:, :, 0], local[:, :, 1]
-        self._rel_rot = local[:, :, 2:11]
-        self._rel_rot.shape = (n, joints, 3, 3)
-        self._rel_pos = local[:, :, 11:14]
-        self._delta = np.empty((n, joints, 3))
-        # Row (j, c), column k of the joint bodies' rotations transposed, as flat xmat indices:
-        # one gather then one [3J, 3] @ [3, 3] product per env beats a broadcast 3x3 matmul.
-        body9 = self.idx.joint_body[:, None, None] * 9
-        self._rot_index = (body9 + np.arange(3)[None, None, :] * 3 + np.arange(3)[None, :, None]).reshape(
-            -1, 3
-        )
+        self._local_out = self._obs64[:, g:].view()
+        self._local_out.shape = (n, joints, LOCAL_DIM)  # raises rather than silently copying
+        self._action = np.zeros((n, self.act_dim))
+        self._warnings_seen = np.zeros(n, dtype=np.int64)
 
     def _seed(self, seed: int | None) -> None:
         if seed is None:
@@ -134,25 +138,25 @@ class BatchedEnv:
     def step(self, actions: np.ndarray):
         """actions [N, act_dim] in [-1, 1] -> obs [N, obs_dim], reward [N], terminated [N],
         truncated [N], info. Envs that finish are reset; their last obs is info["final_obs"]."""
-        action = np.clip(np.asarray(actions, dtype=np.float64).reshape(self.num_envs, self.act_dim), -1, 1)
-        self.sim.ctrl[:, self.idx.actuator] = self._ctrl_mid + self._ctrl_half * action
+        action = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, self.act_dim)
+        kernels.set_controls(
+            action, self.sim.ctrl, self.idx.actuator, self._ctrl_mid, self._ctrl_half, self._action
+        )
         before = self.task.snapshot(self.sim)
-        self.batch.step(nstep=self.config.frame_skip, stage=int(mujoco.mjtStage.mjSTAGE_VEL))
-        self.steps += 1
-        finite = np.isfinite(self.batch.state).all(axis=1)  # every state row: qpos, qvel, act, ...
-        terms = self.task.reward_terms(self.sim, before, action)
-        if not finite.all():
-            terms = {k: np.where(finite, v, 0.0) for k, v in terms.items()}
-        reward = sum(terms.values())
-        terminated = self.task.terminated(self.sim) | ~finite
-        truncated = (self.steps >= self.config.episode_steps) & ~terminated
-        obs = self._observe()
-        info = {"reward_terms": terms, "eval_return_term": reward - terms["action_penalty"]}
-        success = self.task.success(self.sim)
+        self.batch.step(nstep=self.config.frame_skip, stage=_STAGE_VEL)
+        terms, terminated, success = self.task.evaluate(self.sim, before, self._action, self._global_out)
+        n = self.num_envs
+        reward, truncated, done = np.empty(n), np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_)
+        finished = kernels.finish_step(
+            self.batch.warning, _BAD_WARNINGS, self._warnings_seen, self.steps, self.config.episode_steps,
+            terms, terminated, reward, truncated, done,
+        )  # fmt: skip
+        obs = self._observe(with_global=False)  # evaluate wrote the global part
+        named = dict(zip(self.task.term_names, terms, strict=True))
+        info = {"reward_terms": named, "eval_return_term": reward - named["action_penalty"]}
         if success is not None:
             info["success"] = success
-        done = terminated | truncated
-        if self.autoreset and done.any():
+        if self.autoreset and finished:
             info["final_obs"], info["_final_obs"] = obs.copy(), done
             ids = np.flatnonzero(done)
             self._reset_envs(ids)
@@ -192,33 +196,32 @@ class BatchedEnv:
             rng.bit_generator.state = s
         # The derived fields (xpos, xmat, ...) the rewards and observations read must describe
         # the restored state: step() leaves them computed up to mjSTAGE_VEL, so do the same.
-        self.batch.forward(stage=int(mujoco.mjtStage.mjSTAGE_VEL))
+        self.batch.forward(stage=_STAGE_VEL)
+        self._warnings_seen[:] = kernels.warning_counts(self.batch.warning, _BAD_WARNINGS, slice(None))
 
     # -- internals -----------------------------------------------------------------------------
     def _reset_envs(self, ids: np.ndarray) -> None:
         """Home keyframe + seeded joint-angle noise for envs `ids`, then forward kinematics."""
         self.batch.reset(ids, keyframe=self.home, stage=int(mujoco.mjtStage.mjSTAGE_NONE))
-        for i in ids:
-            noise = self.rngs[i].uniform(-1.0, 1.0, len(self._noise_scale)) * self._noise_scale
-            self.sim.qpos[i, self.idx.joint_qpos] += noise
-        self.batch.forward(ids)
+        # Each env draws from its own generator (so env i replays like a single env seeded
+        # seed + i); the draws are then added in one indexed write.
+        noise = np.stack([self.rngs[i].uniform(-1.0, 1.0, len(self.reset_noise_scale)) for i in ids])
+        self.sim.qpos[np.ix_(ids, self.idx.joint_qpos)] += noise * self.reset_noise_scale
+        # Positions and velocities are all the observations read, and the next step continues
+        # from these stages; the constraint solve of a full forward would be thrown away.
+        self.batch.forward(ids, stage=_STAGE_VEL)
+        self._warnings_seen[ids] = kernels.warning_counts(self.batch.warning, _BAD_WARNINGS, ids)
         self.steps[ids] = 0
 
-    def _observe(self) -> np.ndarray:
+    def _observe(self, with_global: bool = True) -> np.ndarray:
         """float32 [N, obs_dim]: global part then each joint's 14-dim local part."""
         sim, idx = self.sim, self.idx
-        n = self.num_envs
-        root_rot = sim.xmat[:, idx.root_body].reshape(n, 3, 3)  # R_root (a view)
-        # (R_root^T R_body)^T = R_body^T R_root for all joints at once, transposed back on copy
-        rot_t = sim.xmat.reshape(n, -1)[:, self._rot_index] @ root_rot  # [N, (joint, col), row]
-        self._rel_rot[:] = rot_t.reshape(n, -1, 3, 3).transpose(0, 1, 3, 2)
-        # R_root^T (p_body - p_root), as the row vector (p_body - p_root) R_root
-        np.subtract(sim.xpos[:, idx.joint_body], sim.xpos[:, idx.root_body, None], out=self._delta)
-        np.matmul(self._delta, root_rot, out=self._rel_pos)
-        self._angle[:] = sim.qpos[:, idx.joint_qpos]
-        if not self.options.drop_joint_velocities:  # else the buffer's zeros stay
-            self._vel[:] = sim.qvel[:, idx.joint_dof]
-        self._global_out[:] = self.task.global_obs(sim)
+        if with_global:
+            self.task.global_obs(sim, self._global_out)
+        kernels.joint_observations(
+            sim.qpos, sim.qvel, sim.xpos, sim.xmat, idx.root_body, idx.joint_body, idx.joint_qpos,
+            idx.joint_dof, self.options.drop_joint_velocities, self._local_out,
+        )  # fmt: skip
         if self.options.obs_noise_std > 0:
             noise = np.stack([r.standard_normal(self.obs_dim) for r in self.rngs])
             return (self._obs64 + self.options.obs_noise_std * noise).astype(np.float32)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+from numba import njit
 
 from morphogen.build.assemble import BuiltRobot
 from morphogen.build.scene import TABLE_HEIGHT, SceneOptions, scene_spec
@@ -60,34 +61,86 @@ class Grasp:
     def scene_spec(config, robot: BuiltRobot) -> mujoco.MjSpec:
         return scene_spec(robot, SceneOptions(object=config.object, object_size=config.object_size))
 
-    def global_obs(self, sim) -> np.ndarray:
-        """[N, 24]: palm pos, rotation (9), lin vel; object pos, lin vel, object - palm (world)."""
-        palm = sim.xpos[:, self.palm]
-        obj = sim.xpos[:, self.object]
-        # cvel is [ang, lin] at the subtree com of the body's root: move it to the palm origin.
-        cvel = sim.cvel[:, self.palm]
-        lever = palm - sim.subtree_com[:, self.palm_root]
-        palm_vel = cvel[:, 3:] + np.cross(cvel[:, :3], lever)
-        obj_vel = sim.qvel[:, self.object_dof : self.object_dof + 3]
-        return np.concatenate([palm, sim.xmat[:, self.palm], palm_vel, obj, obj_vel, obj - palm], axis=1)
+    term_names = ("reach", "lift", "action_penalty")
+
+    def global_obs(self, sim, out: np.ndarray) -> None:
+        """out [N, 24]: palm pos, rotation (9), lin vel; object pos, lin vel, object - palm (world)."""
+        _global_obs(
+            sim.xpos, sim.xmat, sim.cvel, sim.subtree_com, sim.qvel, self.palm, self.palm_root, self.object,
+            self.object_dof, out,
+        )  # fmt: skip
 
     def snapshot(self, sim) -> None:
         return None
 
-    def reward_terms(self, sim, before, action: np.ndarray) -> dict[str, np.ndarray]:
-        c = self.config
-        obj = sim.xpos[:, self.object]
-        tips = sim.geom_xpos[:, self.tip_geoms]  # [N, fingers, 3]
-        reach = np.linalg.norm(tips - obj[:, None], axis=2).mean(axis=1)
-        lift = np.clip((obj[:, 2] - self.rest_z) / c.target_lift, 0.0, 1.0)
-        return {
-            "reach": -c.reach_weight * reach,
-            "lift": c.lift_weight * lift,
-            "action_penalty": -c.action_weight * np.mean(action**2, axis=1),
-        }
+    def evaluate(self, sim, before, action: np.ndarray, global_out: np.ndarray):
+        """After a step: the global obs into global_out (one call instead of two), and terms
+        [3, N] (rows in term_names order), terminated [N], success [N]."""
+        self.global_obs(sim, global_out)
+        c, n = self.config, action.shape[0]
+        terms = np.empty((3, n))
+        terminated, success = np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_)
+        _evaluate(
+            sim.xpos, sim.geom_xpos, self.object, self.tip_geoms, action,
+            c.reach_weight, c.lift_weight, c.action_weight, self.rest_z, c.target_lift, TABLE_HEIGHT - 0.05,
+            terms, terminated, success,
+        )  # fmt: skip
+        return terms, terminated, success
 
-    def terminated(self, sim) -> np.ndarray:
-        return sim.xpos[:, self.object, 2] < TABLE_HEIGHT - 0.05
 
-    def success(self, sim) -> np.ndarray:
-        return sim.xpos[:, self.object, 2] > self.rest_z + self.config.target_lift
+# Compiled (see morphogen/envs/kernels.py for why); i is the env.
+@njit(cache=True, nogil=True)
+def _global_obs(xpos, xmat, cvel, subtree_com, qvel, palm, palm_root, obj, object_dof, out):
+    for i in range(out.shape[0]):
+        for a in range(3):
+            out[i, a] = xpos[i, palm, a]
+            out[i, 15 + a] = xpos[i, obj, a]
+            out[i, 18 + a] = qvel[i, object_dof + a]  # free joint: world-frame linear velocity
+            out[i, 21 + a] = xpos[i, obj, a] - xpos[i, palm, a]
+        for k in range(9):
+            out[i, 3 + k] = xmat[i, palm, k]
+        # cvel is [angular, linear] at the subtree com of the palm's root body: move the linear
+        # part to the palm origin, v + w x lever.
+        l0 = xpos[i, palm, 0] - subtree_com[i, palm_root, 0]
+        l1 = xpos[i, palm, 1] - subtree_com[i, palm_root, 1]
+        l2 = xpos[i, palm, 2] - subtree_com[i, palm_root, 2]
+        w = cvel[i, palm]
+        out[i, 12] = w[3] + w[1] * l2 - w[2] * l1
+        out[i, 13] = w[4] + w[2] * l0 - w[0] * l2
+        out[i, 14] = w[5] + w[0] * l1 - w[1] * l0
+
+
+@njit(cache=True, nogil=True)
+def _evaluate(
+    xpos,
+    geom_xpos,
+    obj,
+    tips,
+    action,
+    w_reach,
+    w_lift,
+    w_action,
+    rest_z,
+    target_lift,
+    fall_z,
+    terms,
+    terminated,
+    success,
+):
+    n, m = action.shape
+    for i in range(n):
+        reach = 0.0
+        for t in tips:
+            d = 0.0
+            for a in range(3):
+                d += (geom_xpos[i, t, a] - xpos[i, obj, a]) ** 2
+            reach += np.sqrt(d)
+        square = 0.0
+        for k in range(m):
+            square += action[i, k] * action[i, k]
+        z = xpos[i, obj, 2]
+        terms[0, i] = -w_reach * reach / len(tips)
+        terms[1, i] = w_lift * min(max((z - rest_z) / target_lift, 0.0), 1.0)
+        terms[2, i] = -w_action * square / m
+        terminated[i] = z < fall_z
+        success[i] = z > rest_z + target_lift

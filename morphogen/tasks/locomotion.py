@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+from numba import njit
 
 from morphogen.build.assemble import BuiltRobot
 from morphogen.build.scene import SceneOptions, scene_spec
@@ -47,34 +48,69 @@ class Locomotion:
         add_terrain(mjspec, config.terrain, config.friction, config.terrain_seed)
         return mjspec
 
-    def root_frame(self, sim) -> tuple[np.ndarray, np.ndarray]:
-        """(R [N, 3, 3], p [N, 3]) of the root body."""
-        return sim.xmat[:, self.root].reshape(-1, 3, 3), sim.xpos[:, self.root]
+    term_names = ("forward_velocity", "forward_alignment", "upright", "action_penalty")
 
-    def global_obs(self, sim) -> np.ndarray:
-        """[N, 16]: root rotation (9, row-major), lin vel (3) and ang vel (3) in the root frame, z (1)."""
-        rot, pos = self.root_frame(sim)
-        qvel = sim.qvel[:, self.root_dof : self.root_dof + 6]
-        linvel = np.einsum("nji,nj->ni", rot, qvel[:, :3])  # free joint: world-frame linear vel
-        angvel = qvel[:, 3:]  # free joint: angular velocity is already in the body frame
-        return np.concatenate([rot.reshape(-1, 9), linvel, angvel, pos[:, 2:3]], axis=1)
+    def global_obs(self, sim, out: np.ndarray) -> None:
+        """out [N, 16]: root rotation (9, row-major), lin vel (3) and ang vel (3) in the root frame, z (1)."""
+        _global_obs(sim.xpos, sim.xmat, sim.qvel, self.root, self.root_dof, out)
 
     def snapshot(self, sim) -> np.ndarray:
         """What the reward needs from before the step: root x, [N]."""
         return sim.xpos[:, self.root, 0].copy()
 
-    def reward_terms(self, sim, before: np.ndarray, action: np.ndarray) -> dict[str, np.ndarray]:
-        c = self.config
-        rot, pos = self.root_frame(sim)
-        return {
-            "forward_velocity": c.forward_weight * (pos[:, 0] - before) / self.control_dt,
-            "forward_alignment": c.orientation_weight * rot[:, 0, 0],
-            "upright": c.orientation_weight * rot[:, 2, 2],
-            "action_penalty": -c.action_weight * np.mean(action**2, axis=1),
-        }
+    def evaluate(self, sim, before: np.ndarray, action: np.ndarray, global_out: np.ndarray):
+        """After a step: the global obs into global_out (one call instead of two), and terms
+        [4, N] (rows in term_names order), terminated [N], success (None: locomotion has none)."""
+        c, n = self.config, len(before)
+        terms, terminated = np.empty((4, n)), np.empty(n, dtype=np.bool_)
+        weights = (c.forward_weight / self.control_dt, c.orientation_weight, c.action_weight)
+        _evaluate(
+            sim.xpos, sim.xmat, sim.qvel, self.root, self.root_dof, before, action, *weights,
+            c.flip_threshold, global_out, terms, terminated,
+        )  # fmt: skip
+        return terms, terminated, None
 
-    def terminated(self, sim) -> np.ndarray:
-        return sim.xmat[:, self.root, 8] < self.config.flip_threshold
 
-    def success(self, sim) -> np.ndarray | None:
-        return None
+# Compiled (see morphogen/envs/kernels.py for why); i is the env, R the root's rotation.
+@njit(cache=True, nogil=True)
+def _global_obs(xpos, xmat, qvel, root, root_dof, out):
+    for i in range(out.shape[0]):
+        for k in range(9):
+            out[i, k] = xmat[i, root, k]
+        for a in range(3):  # free joint: linear velocity in the world frame -> R^T v
+            s = 0.0
+            for k in range(3):
+                s += xmat[i, root, 3 * k + a] * qvel[i, root_dof + k]
+            out[i, 9 + a] = s
+            out[i, 12 + a] = qvel[i, root_dof + 3 + a]  # angular velocity: already body frame
+        out[i, 15] = xpos[i, root, 2]
+
+
+@njit(cache=True, nogil=True)
+def _evaluate(
+    xpos,
+    xmat,
+    qvel,
+    root,
+    root_dof,
+    before,
+    action,
+    w_velocity,
+    w_orient,
+    w_action,
+    flip,
+    global_out,
+    terms,
+    terminated,
+):
+    _global_obs(xpos, xmat, qvel, root, root_dof, global_out)
+    n, m = action.shape
+    for i in range(n):
+        square = 0.0
+        for k in range(m):
+            square += action[i, k] * action[i, k]
+        terms[0, i] = w_velocity * (xpos[i, root, 0] - before[i])
+        terms[1, i] = w_orient * xmat[i, root, 0]  # root x-axis . world x
+        terms[2, i] = w_orient * xmat[i, root, 8]  # root z-axis . world z
+        terms[3, i] = -w_action * square / m
+        terminated[i] = xmat[i, root, 8] < flip

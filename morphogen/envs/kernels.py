@@ -1,0 +1,94 @@
+"""Compiled per-step kernels of the batched env: controls in, joint observations out.
+
+Why compiled: both physics threads wait while Python assembles a step's outputs, so every
+microsecond here is lost physics throughput. The numpy version of this file cost ~40 numpy
+calls (~0.25 ms) per step for 32 envs; one loop over envs compiled by numba costs a few µs,
+which is what lets the batched env run near the raw `mj_step` ceiling
+(benchmarks/env_speed.py). The tasks' reward and global-observation kernels live beside their
+formulas in `morphogen/tasks/`.
+
+Conventions: arrays are the batch's bound [N, ...] views (any strides); outputs are written in
+place into caller-owned buffers, so a step allocates almost nothing. `cache=True` keeps the
+compiled code on disk: the first env of a fresh install compiles for a few seconds, later
+processes load it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, nogil=True)
+def set_controls(action, ctrl, actuator, ctrl_mid, ctrl_half, clipped):
+    """clipped[i] = clip(action[i], -1, 1); ctrl[i, actuator[k]] = mid[k] + half[k] * clipped[i, k]."""
+    n, m = action.shape
+    for i in range(n):
+        for k in range(m):
+            a = min(max(action[i, k], -1.0), 1.0)
+            clipped[i, k] = a
+            ctrl[i, actuator[k]] = ctrl_mid[k] + ctrl_half[k] * a
+
+
+@njit(cache=True, nogil=True)
+def joint_observations(qpos, qvel, xpos, xmat, root, joint_body, joint_qpos, joint_dof, drop_velocity, out):
+    """Each joint's 14-dim local part, into out [N, n_joints, 14]:
+
+    angle, velocity (0 when drop_velocity), R_root^T R_body (9, row-major) and
+    R_root^T (p_body - p_root) (3), for the body the joint moves.
+    """
+    n, joints = out.shape[0], out.shape[1]
+    for i in range(n):
+        for j in range(joints):
+            b = joint_body[j]
+            o = out[i, j]
+            o[0] = qpos[i, joint_qpos[j]]
+            o[1] = 0.0 if drop_velocity else qvel[i, joint_dof[j]]
+            for r in range(3):
+                for c in range(3):
+                    s = 0.0
+                    for k in range(3):
+                        s += xmat[i, root, 3 * k + r] * xmat[i, b, 3 * k + c]
+                    o[2 + 3 * r + c] = s
+            for r in range(3):
+                s = 0.0
+                for k in range(3):
+                    s += (xpos[i, b, k] - xpos[i, root, k]) * xmat[i, root, 3 * k + r]
+                o[11 + r] = s
+
+
+@njit(cache=True, nogil=True)
+def finish_step(
+    warning, bad_warnings, seen, steps, episode_steps, terms, terminated, reward, truncated, done
+):
+    """The env-level bookkeeping after physics and the task's evaluate, per env i, in one pass:
+
+    - unstable: MuJoCo checks qpos, qvel and qacc for NaN, inf and huge values every substep,
+      and on a hit resets the sim to qpos0 and counts a warning, so the state looks fine and
+      only the counter (warning[i, w, 1], against `seen`) tells. Such an env gets no reward for
+      the step (its terms are zeroed) and is terminated. (A bad value elsewhere in the state
+      reaches qacc within a substep.)
+    - reward = sum of the terms; steps += 1; truncated at episode_steps unless terminated.
+
+    Returns the number of done (terminated or truncated) envs.
+    """
+    finished = 0
+    for i in range(reward.shape[0]):
+        count = 0
+        for w in bad_warnings:
+            count += warning[i, w, 1]  # mjWarningStat: (lastinfo, number)
+        if count != seen[i]:
+            seen[i] = count
+            terms[:, i] = 0.0
+            terminated[i] = True
+        reward[i] = terms[:, i].sum()
+        steps[i] += 1
+        truncated[i] = steps[i] >= episode_steps and not terminated[i]
+        done[i] = terminated[i] or truncated[i]
+        finished += done[i]
+    return finished
+
+
+def warning_counts(warning, bad_warnings, ids) -> np.ndarray:
+    """The instability warnings counted so far by sims `ids` (the `seen` of unstable_rows)."""
+    return warning[ids][:, bad_warnings, 1].sum(axis=1)
