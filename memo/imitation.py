@@ -22,7 +22,7 @@ from memo.envs import load_robot, make_env
 from memo.errors import RunError
 from memo.networks import PolicyConfig, build_policy
 from memo.normalize import RunningNorm
-from memo.ppo import gaussian_log_prob
+from memo.ppo import flush_denormals, gaussian_log_prob
 from memo.progress import Progress
 from memo.runs import Metrics, RunDir, global_rng_states, restore_global_rng_states
 from memo.train import NetConfig, policy_config
@@ -235,9 +235,10 @@ def imitate(
                 obs_chunks.append(x)
                 label_chunks.append(y)
                 torch.set_num_threads(1)  # 2 threads collapse under CPU contention (docs/MEMO.md)
-                train_nll = train_epoch(
-                    student, opt, torch.cat(obs_chunks), torch.cat(label_chunks), cfg, gen
-                )
+                with flush_denormals():
+                    train_nll = train_epoch(
+                        student, opt, torch.cat(obs_chunks), torch.cat(label_chunks), cfg, gen
+                    )
                 val = nll(student, val_obs, val_act)
                 torch.set_num_threads(1)
                 improved = val < best

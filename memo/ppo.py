@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -62,6 +64,23 @@ class PPOConfig:
 
     def to_dict(self) -> dict:
         return asdict(self)
+
+
+@contextmanager
+def flush_denormals() -> Iterator[None]:
+    """Denormal floats (|x| < 1.2e-38) read and written as zero while training.
+
+    Saturated tanh units pass back gradients of 1e-30 and below, and x86 handles denormal
+    operands in microcode: with a saturated first layer, its weight-gradient GEMM
+    (64 x 512 x 660) took 2.0 ms instead of 0.33 ms. (A fresh centipede-12 policy has no
+    denormals, and there it changes nothing, measured.) Values that small change no update.
+    PyTorch has no getter for the flag, so its default (off) is what is restored.
+    """
+    torch.set_flush_denormal(True)
+    try:
+        yield
+    finally:
+        torch.set_flush_denormal(False)
 
 
 # -- pure functions ------------------------------------------------------------------------------
@@ -326,6 +345,19 @@ class PPO:
         mb_size = cfg.batch_size // cfg.minibatches
         torch.set_num_threads(cfg.update_threads)
         stats: list[torch.Tensor] = []
+        with flush_denormals():
+            self._epochs(flat, mb_size, stats)
+        torch.set_num_threads(cfg.collect_threads)
+        out = dict(zip(STAT_NAMES, torch.stack(stats).mean(0).tolist(), strict=True))
+        var_y = flat["returns"].var()
+        out["explained_var"] = (
+            float(1 - (flat["returns"] - flat["values"]).var() / var_y) if var_y > 0 else float("nan")
+        )
+        return out
+
+    def _epochs(self, flat: dict[str, torch.Tensor], mb_size: int, stats: list[torch.Tensor]) -> None:
+        """The update's Adam steps; each minibatch's STAT_NAMES tensor is appended to stats."""
+        cfg = self.cfg
         for _ in range(cfg.epochs):
             # Shuffle once per epoch (one gather per tensor); minibatches are then contiguous
             # slices: the same minibatches as indexing with perm[start:end] each time.
@@ -339,13 +371,6 @@ class PPO:
                 nn.utils.clip_grad_norm_(self.params, cfg.max_grad_norm, foreach=True)
                 self.opt.step()
                 stats.append(mb_stats)
-        torch.set_num_threads(cfg.collect_threads)
-        out = dict(zip(STAT_NAMES, torch.stack(stats).mean(0).tolist(), strict=True))
-        var_y = flat["returns"].var()
-        out["explained_var"] = (
-            float(1 - (flat["returns"] - flat["values"]).var() / var_y) if var_y > 0 else float("nan")
-        )
-        return out
 
 
 def evaluate(env, policy: nn.Module, norm: RunningNorm | None, episodes: int, seed: int = 0) -> dict:
