@@ -1,5 +1,7 @@
 """The report's arithmetic on hand-made curves: steps to reach, mean curves, the ratio."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -92,3 +94,13 @@ def test_unknown_scale_is_an_error():
     assert isinstance(spec, ExperimentSpec)
     with pytest.raises(RunError, match="no scale 'huge'"):
         spec.budget("huge")
+
+
+@pytest.mark.parametrize("path", sorted(Path("experiments").glob("*.yaml")), ids=lambda p: p.stem)
+def test_every_shipped_spec_loads_and_plans_at_every_scale(path, tmp_path):
+    spec = load_experiment(path)
+    assert spec.name == path.stem and spec.robot_path(spec.train_robot).is_file()
+    for scale in ("smoke", "cpu", "paper"):
+        jobs = plan(spec, scale, tmp_path)
+        transfers = [j for j in jobs if j.name.startswith("transfer/")]
+        assert len(transfers) == len(spec.methods) * len(spec.seeds) * len(spec.transfer_robots)
