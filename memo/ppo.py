@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 
@@ -53,6 +54,9 @@ class PPOConfig:
     # gave the MLP nothing and the modular policy's update -36%, but whenever anything else
     # runs on the cores 2 OpenMP threads spin-wait for each other: updates 5-50x slower.
     update_threads: int = 1
+    # The critic's forward/backward on a second thread during the update (PPO._backward).
+    # None: when the env steps physics on more than one thread, i.e. the run owns the cores.
+    critic_thread: bool | None = None
 
     @property
     def batch_size(self) -> int:
@@ -120,12 +124,12 @@ def gaussian_log_prob(actions: torch.Tensor, mean: torch.Tensor, log_std: torch.
 STAT_NAMES = ("pg_loss", "v_loss", "approx_kl", "clipfrac")
 
 
-def ppo_loss(
+def policy_loss(
     policy: nn.Module, mb: dict[str, torch.Tensor], cfg: PPOConfig
 ) -> tuple[torch.Tensor, torch.Tensor]:
-    """Clipped surrogate + value loss - entropy bonus on one minibatch of [M, ...] tensors.
+    """Clipped surrogate - entropy bonus on one minibatch of [M, ...] tensors: the actor's part.
 
-    Returns (loss, the detached STAT_NAMES values [4])."""
+    Returns (loss, detached [pg_loss, approx_kl, clipfrac])."""
     mean = policy.action_mean(mb["obs"])
     logp = gaussian_log_prob(mb["actions"], mean, policy.log_std)
     log_ratio = logp - mb["logp"]
@@ -134,19 +138,40 @@ def ppo_loss(
     if cfg.norm_adv:
         adv = (adv - adv.mean()) / (adv.std() + 1e-8)
     pg_loss = torch.max(-adv * ratio, -adv * ratio.clamp(1 - cfg.clip, 1 + cfg.clip)).mean()
-    v_loss = 0.5 * (policy.value(mb["obs"]) - mb["returns"]).pow(2).mean()
     entropy = (policy.log_std + 0.5 + LOG_SQRT_2PI).sum()
-    loss = pg_loss + cfg.vf_coef * v_loss - cfg.ent_coef * entropy
     with torch.no_grad():  # a tensor, not floats: .item() per minibatch costs more than the math
         stats = torch.stack(
-            [
-                pg_loss,
-                v_loss,
-                ((ratio - 1) - log_ratio).mean(),
-                ((ratio - 1).abs() > cfg.clip).float().mean(),
-            ]
+            [pg_loss, ((ratio - 1) - log_ratio).mean(), ((ratio - 1).abs() > cfg.clip).float().mean()]
         )
-    return loss, stats
+    return pg_loss - cfg.ent_coef * entropy, stats
+
+
+def value_loss(policy: nn.Module, mb: dict[str, torch.Tensor]) -> torch.Tensor:
+    """The critic's squared error / 2 (the critic shares no parameter with the actor)."""
+    return 0.5 * (policy.value(mb["obs"]) - mb["returns"]).pow(2).mean()
+
+
+def ppo_loss(
+    policy: nn.Module, mb: dict[str, torch.Tensor], cfg: PPOConfig
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """Clipped surrogate + value loss - entropy bonus. Returns (loss, detached STAT_NAMES [4])."""
+    pi_loss, pi_stats = policy_loss(policy, mb, cfg)
+    v_loss = value_loss(policy, mb)
+    return pi_loss + cfg.vf_coef * v_loss, _stats(pi_stats, v_loss)
+
+
+def _stats(pi_stats: torch.Tensor, v_loss: torch.Tensor) -> torch.Tensor:
+    """[pg_loss, approx_kl, clipfrac] and v_loss -> the STAT_NAMES order."""
+    with torch.no_grad():
+        return torch.cat([pi_stats[:1], v_loss.detach().reshape(1), pi_stats[1:]])
+
+
+def _value_backward(policy: nn.Module, mb: dict[str, torch.Tensor], cfg: PPOConfig) -> torch.Tensor:
+    """The critic's part of the update, run on the critic thread (its own denormal flag)."""
+    with flush_denormals():
+        v_loss = value_loss(policy, mb)
+        (cfg.vf_coef * v_loss).backward()
+    return v_loss.detach()
 
 
 def final_observations(info: dict, done: np.ndarray) -> np.ndarray:
@@ -168,6 +193,8 @@ class PPO:
     ):
         self.env, self.policy, self.cfg = env, policy, cfg
         self.params = [p for p in policy.parameters() if p.requires_grad]
+        use_thread = cfg.critic_thread if cfg.critic_thread is not None else getattr(env, "nthread", 1) > 1
+        self._critic_thread = ThreadPoolExecutor(1, thread_name_prefix="critic") if use_thread else None
         # fused: one kernel for all parameters (the per-tensor loop cost ~1 ms per step)
         self.opt = torch.optim.Adam(self.params, lr=cfg.lr, eps=1e-5, fused=True)
         self.norm = norm if norm is not None else RunningNorm(env.obs_dim)
@@ -358,19 +385,45 @@ class PPO:
     def _epochs(self, flat: dict[str, torch.Tensor], mb_size: int, stats: list[torch.Tensor]) -> None:
         """The update's Adam steps; each minibatch's STAT_NAMES tensor is appended to stats."""
         cfg = self.cfg
+        shuffled = self._shuffle_buffers(flat)
         for _ in range(cfg.epochs):
-            # Shuffle once per epoch (one gather per tensor); minibatches are then contiguous
-            # slices: the same minibatches as indexing with perm[start:end] each time.
+            # Shuffle once per epoch (one gather per tensor, into buffers allocated once: a fresh
+            # 5 MB tensor per epoch cost its page faults again, ~10% of the update); minibatches
+            # are then contiguous slices, the same as indexing with perm[start:end] each time.
             perm = torch.randperm(cfg.batch_size, generator=self.gen)
-            shuffled = {k: v.index_select(0, perm) for k, v in flat.items()}
+            for k, v in flat.items():
+                torch.index_select(v, 0, perm, out=shuffled[k])
             for start in range(0, mb_size * cfg.minibatches, mb_size):
                 mb = {k: v[start : start + mb_size] for k, v in shuffled.items()}
-                loss, mb_stats = ppo_loss(self.policy, mb, cfg)
                 self.opt.zero_grad(set_to_none=True)
-                loss.backward()
+                stats.append(self._backward(mb))
                 nn.utils.clip_grad_norm_(self.params, cfg.max_grad_norm, foreach=True)
                 self.opt.step()
-                stats.append(mb_stats)
+
+    def _backward(self, mb: dict[str, torch.Tensor]) -> torch.Tensor:
+        """Gradients of the PPO loss on one minibatch; returns its STAT_NAMES values.
+
+        With a critic thread, the critic's forward and backward run on it while the actor's run
+        here: the two networks share no parameter, so the gradients are the ones the summed
+        loss gives, bit for bit, and the MLP's two [512, obs] x [obs, 64] first layers run on
+        both cores. (Threads, not torch's OpenMP pool: those spin-wait for each other and
+        collapse when anything else runs on the cores, docs/MEMO.md.)"""
+        cfg = self.cfg
+        if self._critic_thread is None:
+            loss, mb_stats = ppo_loss(self.policy, mb, cfg)
+            loss.backward()
+            return mb_stats
+        critic = self._critic_thread.submit(_value_backward, self.policy, mb, cfg)
+        pi_loss, pi_stats = policy_loss(self.policy, mb, cfg)
+        pi_loss.backward()
+        return _stats(pi_stats, critic.result())
+
+    def _shuffle_buffers(self, flat: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+        key = tuple((k, v.shape) for k, v in flat.items())
+        if getattr(self, "_shuffle_key", None) != key:
+            self._shuffled = {k: torch.empty_like(v) for k, v in flat.items()}
+            self._shuffle_key = key
+        return self._shuffled
 
 
 def evaluate(env, policy: nn.Module, norm: RunningNorm | None, episodes: int, seed: int = 0) -> dict:

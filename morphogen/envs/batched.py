@@ -82,7 +82,8 @@ class BatchedEnv:
         self._broken = broken_actuators(options, robot.partition.joints)
         apply_to_model(self.model, options, self.idx.actuator, self._broken)
         self.task = task_cls(task, robot, self.model)
-        self.batch = mujoco.batch.Batch(self.model, num_envs, nthread=min(nthread, num_envs), persistent=True)
+        self.nthread = min(nthread, num_envs)  # physics threads
+        self.batch = mujoco.batch.Batch(self.model, num_envs, nthread=self.nthread, persistent=True)
         self.sim = _Arrays(self.batch, _BOUND + (_BOUND_GRASP if task.kind == "grasp" else ()))
         self._init_action_map()
         self.observation_structure = ObservationStructure.from_partition(

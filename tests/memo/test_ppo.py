@@ -1,9 +1,10 @@
 import numpy as np
+import pytest
 import torch
 from fake_env import FakeEnv
 
 from memo.networks import PolicyConfig, build_policy
-from memo.ppo import PPO, PPOConfig, compute_gae, evaluate
+from memo.ppo import PPO, STAT_NAMES, PPOConfig, compute_gae, evaluate
 
 
 def test_gae_against_hand_computation():
@@ -36,7 +37,7 @@ def test_gae_batch_columns_are_independent():
         assert torch.allclose(adv[:, b], a1[:, 0])
 
 
-def _trainer(seed, kind="mlp", steps=64, total=64 * 4 * 3):
+def _trainer(seed, kind="mlp", steps=64, total=64 * 4 * 3, **ppo):
     env = FakeEnv(num_envs=4, seed=seed)
     s = env.observation_structure
     pcfg = PolicyConfig(
@@ -50,7 +51,7 @@ def _trainer(seed, kind="mlp", steps=64, total=64 * 4 * 3):
     )
     torch.manual_seed(seed)  # network init only; everything else goes through generators
     policy = build_policy(pcfg)
-    cfg = PPOConfig(total_steps=total, num_envs=4, num_steps=steps, epochs=2, minibatches=4)
+    cfg = PPOConfig(total_steps=total, num_envs=4, num_steps=steps, epochs=2, minibatches=4, **ppo)
     return PPO(env, policy, cfg, seed=seed)
 
 
@@ -63,6 +64,20 @@ def test_two_runs_with_the_same_seed_are_identical():
     for a, b in zip(rows[0][:2], rows[1][:2], strict=True):
         assert a["return"] == b["return"] and a["pg_loss"] == b["pg_loss"]
     assert torch.equal(rows[0][2], rows[1][2])
+
+
+@pytest.mark.parametrize("kind", ["mlp", "modular"])
+def test_critic_thread_gives_the_same_update_bit_for_bit(kind):
+    runs = []
+    for critic_thread in (False, True):
+        tr = _trainer(4, kind=kind, critic_thread=critic_thread)
+        assert (tr._critic_thread is not None) == critic_thread
+        rows = [tr.iterate() for _ in range(2)]
+        runs.append((rows, torch.cat([p.flatten() for p in tr.policy.parameters()])))
+    (rows_a, params_a), (rows_b, params_b) = runs
+    assert torch.equal(params_a, params_b)
+    for a, b in zip(rows_a, rows_b, strict=True):
+        assert [a[k] for k in STAT_NAMES] == [b[k] for k in STAT_NAMES]
 
 
 def test_resume_equals_uninterrupted():
