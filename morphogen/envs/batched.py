@@ -2,7 +2,9 @@
 
 Physics runs on `nthread` C threads (the GIL is released); controls, observations and rewards
 are read and written straight from the batch's bound [N, ...] arrays by compiled kernels
-(`kernels.py`, the tasks' own), so a step's Python cost is a few calls per batch, not per env. Finished envs reset automatically. Env i draws its reset and observation noise from
+(`kernels.py`, the tasks' own), so a step's Python cost is a few calls per batch, not per env.
+Finished envs reset automatically. A sim that blows up (MuJoCo's own check resets it mid-step)
+gets no reward for that step and is terminated. Env i draws its reset and observation noise from
 its own `np.random.default_rng(seed + i)`, so it replays exactly like a single env seeded
 `seed + i` (gymnasium's vector-env convention).
 

@@ -1,11 +1,12 @@
-"""Compiled per-step kernels of the batched env: controls in, joint observations out.
+"""Compiled per-step kernels of the batched env: controls in; joint observations and the
+step's bookkeeping (instability, reward sum, truncation) out.
 
 Why compiled: both physics threads wait while Python assembles a step's outputs, so every
-microsecond here is lost physics throughput. The numpy version of this file cost ~40 numpy
-calls (~0.25 ms) per step for 32 envs; one loop over envs compiled by numba costs a few µs,
-which is what lets the batched env run near the raw `mj_step` ceiling
-(benchmarks/env_speed.py). The tasks' reward and global-observation kernels live beside their
-formulas in `morphogen/tasks/`.
+microsecond here is lost physics throughput. The numpy version cost ~0.25 ms of Python per
+step for 32 centipede-6 envs (~40 numpy calls); with these kernels the whole step's Python is
+~0.1 ms, most of it reading what the physics threads just wrote from cold caches. That is what
+lets the batched env run near the raw `mj_step` ceiling (benchmarks/env_speed.py). The tasks'
+reward and global-observation kernels live beside their formulas in `morphogen/tasks/`.
 
 Conventions: arrays are the batch's bound [N, ...] views (any strides); outputs are written in
 place into caller-owned buffers, so a step allocates almost nothing. `cache=True` keeps the
