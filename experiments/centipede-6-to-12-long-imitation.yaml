@@ -7,7 +7,7 @@ train_robot: ../robots/centipede-6.yaml
 transfer_robots: [../robots/centipede-12.yaml]
 task: locomotion-frozen
 methods: [memo, memo-no-noise]
-seeds: [0, 1, 2]
+seeds: [0]  # one transfer seed: the machine time this was run in; add seeds and rerun, the runner reuses what is done
 scales:
   smoke:   {expert_steps: 2048, imitation_iterations: 2, transfer_steps: 2048, num_envs: 4, rollout_steps: 64, minibatches: 4, imitation_steps: 64, validation_episodes: 4}
   cpu:     {expert_steps: 1000000, imitation_iterations: 90, transfer_steps: 300000, num_envs: 8, rollout_steps: 256, transfer_rollout_steps: 256, minibatches: 4}
