@@ -105,13 +105,13 @@ def markdown_table(title: str, rows: list[Row], best: str | None, ratio: float |
         f"| {r.method} | {r.final:.2f} +- {r.final_std:.2f} | {r.seeds} | {fmt(r.steps_to_best_baseline)} |"
         for r in rows
     ]
-    lines += [
-        "",
-        f"MeMo's sample-efficiency ratio to the best baseline (its budget / MeMo's steps to reach its "
-        f"final return): **{ratio:.2f}x**"
-        if ratio
-        else "MeMo's sample-efficiency ratio to the best baseline: not defined (MeMo never reached its final return)",
-    ]
+    if ratio:
+        verdict = f" (its budget / MeMo's steps to reach its final return): **{ratio:.2f}x**"
+    elif best:
+        verdict = ": not defined (MeMo never reached the best baseline's final return)"
+    else:
+        verdict = ": not defined (no baseline in this experiment)"
+    lines += ["", f"MeMo's sample-efficiency ratio to the best baseline{verdict}"]
     return "\n".join(lines) + "\n"
 
 
