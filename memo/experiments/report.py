@@ -106,7 +106,7 @@ def markdown_table(title: str, rows: list[Row], best: str | None, ratio: float |
         for r in rows
     ]
     if ratio:
-        verdict = f" (its budget / MeMo's steps to reach its final return): **{ratio:.2f}x**"
+        verdict = f" (the baseline's budget / MeMo's steps to reach its final return): **{ratio:.2f}x**"
     elif best:
         verdict = ": not defined (MeMo never reached the best baseline's final return)"
     else:
