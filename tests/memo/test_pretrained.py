@@ -2,6 +2,7 @@
 
 from pathlib import Path
 
+import pytest
 import torch
 from typer.testing import CliRunner
 
@@ -72,3 +73,33 @@ def test_demo_without_pretrained_says_how_to_make_it(tmp_path):
     r = run("demo", "--from", tmp_path / "missing", "--out", tmp_path / "demo")
     assert r.exit_code == 1
     assert "memo pretrain" in r.output and "memo export-pretrained" in r.output
+
+
+SHIPPED = {  # each shipped pretrained run, and an edited robot it must transfer to
+    "centipede-6": ("robots/centipede-12.yaml", "locomotion-frozen"),
+    "worm-6": ("robots/worm-10.yaml", "locomotion-frozen"),
+    "hybrid-6": ("robots/hybrid-10.yaml", "locomotion-frozen"),
+    "claw-4": ("robots/claw-5.yaml", "grasp-cube"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(SHIPPED))
+def test_shipped_pretrained_runs_transfer(name, tmp_path):
+    robot, task = SHIPPED[name]
+    src = ROOT / "pretrained" / name
+    r = run(
+        "transfer",
+        "--from",
+        src,
+        "--to",
+        ROOT / robot,
+        "--task",
+        task,
+        "--steps",
+        256,
+        "--out",
+        tmp_path / "t",
+        *TINY,
+    )
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "t/checkpoints/latest.pt").is_file()
