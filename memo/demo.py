@@ -32,6 +32,9 @@ class DemoResult:
     png: Path
     csv: Path
     markdown: Path
+    # MeMo's first logged rollout already beat RL (MLP)'s final return: the ratio is a lower
+    # bound set by the log's resolution, not a measured speed-up.
+    ratio_is_lower_bound: bool = False
 
 
 def check_pretrained(path: Path) -> None:
@@ -135,7 +138,9 @@ def compare(runs: dict[str, Path], out: Path, title: str) -> DemoResult:
         f"method, seed {config['seed']}, one run each."
     )
     md.write_text(report.markdown_table(title, rows, best, ratio, budget) + f"\n![curves]({png.name})\n")
-    return DemoResult(out, rows, ratio, png, csv_path, md)
+    memo_reach = next((r.steps_to_best_baseline for r in rows if r.method == "memo"), None)
+    bounded = memo_reach is not None and memo_reach <= curves["memo"].steps[0]
+    return DemoResult(out, rows, ratio, png, csv_path, md, ratio_is_lower_bound=bounded)
 
 
 def table(result: DemoResult) -> str:
@@ -146,9 +151,15 @@ def table(result: DemoResult) -> str:
 
     lines = [f"{'method':<8} {'final return':>13} {'steps to reach RL (MLP) final':>30}"]
     lines += [f"{r.method:<8} {r.final:>13.2f} {fmt(r.steps_to_best_baseline):>30}" for r in result.rows]
-    lines.append(
-        f"MeMo reaches RL (MLP)'s final return {result.ratio:.2f}x sooner"
-        if result.ratio
-        else "MeMo's speed-up over RL (MLP): not defined (MeMo did not reach RL (MLP)'s final return)"
-    )
+    if result.ratio and result.ratio_is_lower_bound:
+        lines.append(
+            f"MeMo's first logged rollout is already above RL (MLP)'s final return: at least "
+            f"{result.ratio:.0f}x sooner (a bound set by the log's resolution; give both more --steps)"
+        )
+    elif result.ratio:
+        lines.append(f"MeMo reaches RL (MLP)'s final return {result.ratio:.2f}x sooner")
+    else:
+        lines.append(
+            "MeMo's speed-up over RL (MLP): not defined (MeMo did not reach RL (MLP)'s final return)"
+        )
     return "\n".join(lines)
