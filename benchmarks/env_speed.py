@@ -151,11 +151,6 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=0.6, help="length of each timed run")
     parser.add_argument("--repeats", type=int, default=3, help="median over this many runs")
     parser.add_argument("--envs", type=int, nargs="+", default=[8, 16, 32])
-    parser.add_argument(
-        "--shared-controls",
-        action="store_true",
-        help="ceiling: one control row for all copies, no reset noise",
-    )
     args = parser.parse_args()
     med = lambda f: statistics.median(f() for _ in range(args.repeats))  # noqa: E731
     print(

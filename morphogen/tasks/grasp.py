@@ -111,22 +111,8 @@ def _global_obs(xpos, xmat, cvel, subtree_com, qvel, palm, palm_root, obj, objec
 
 
 @njit(cache=True, nogil=True)
-def _evaluate(
-    xpos,
-    geom_xpos,
-    obj,
-    tips,
-    action,
-    w_reach,
-    w_lift,
-    w_action,
-    rest_z,
-    target_lift,
-    fall_z,
-    terms,
-    terminated,
-    success,
-):
+def _evaluate(xpos, geom_xpos, obj, tips, action, w_reach, w_lift, w_action, rest_z, target_lift, fall_z,
+              terms, terminated, success):  # fmt: skip
     n, m = action.shape
     for i in range(n):
         reach = 0.0
