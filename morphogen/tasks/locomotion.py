@@ -87,22 +87,8 @@ def _global_obs(xpos, xmat, qvel, root, root_dof, out):
 
 
 @njit(cache=True, nogil=True)
-def _evaluate(
-    xpos,
-    xmat,
-    qvel,
-    root,
-    root_dof,
-    before,
-    action,
-    w_velocity,
-    w_orient,
-    w_action,
-    flip,
-    global_out,
-    terms,
-    terminated,
-):
+def _evaluate(xpos, xmat, qvel, root, root_dof, before, action, w_velocity, w_orient, w_action, flip,
+              global_out, terms, terminated):  # fmt: skip
     _global_obs(xpos, xmat, qvel, root, root_dof, global_out)
     n, m = action.shape
     for i in range(n):
