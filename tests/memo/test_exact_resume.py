@@ -78,33 +78,30 @@ def modular_run(tmp_path_factory):
     return d
 
 
-@pytest.mark.parametrize("policy", ["mlp", "modular"])
-def test_train_resume_after_death_equals_uninterrupted(tmp_path, monkeypatch, policy):
-    cmd = ["train", R, "--policy", policy, "--steps", 64 * 5, *TINY]
+def _kill_resume_and_compare(tmp_path, monkeypatch, cmd: list, kill_after: int) -> None:
+    """Run cmd whole into full/, killed after `kill_after` updates into cut/, resume cut/: same run."""
     assert run(*cmd, "--out", tmp_path / "full").exit_code == 0
-    run_killed_after(monkeypatch, 2, *cmd, "--out", tmp_path / "cut")
+    run_killed_after(monkeypatch, kill_after, *cmd, "--out", tmp_path / "cut")
     r = run(*cmd, "--out", tmp_path / "cut", "--resume")
     assert r.exit_code == 0, r.output
     assert_same_run(tmp_path / "full", tmp_path / "cut")
+
+
+@pytest.mark.parametrize("policy", ["mlp", "modular"])
+def test_train_resume_after_death_equals_uninterrupted(tmp_path, monkeypatch, policy):
+    cmd = ["train", R, "--policy", policy, "--steps", 64 * 5, *TINY]
+    _kill_resume_and_compare(tmp_path, monkeypatch, cmd, kill_after=2)
 
 
 def test_transfer_resume_after_death_equals_uninterrupted(tmp_path, monkeypatch, modular_run):
     cmd = ["transfer", "--from", modular_run, "--to", "robots/centipede-6.yaml", "--steps", 64 * 4, *TINY]
-    assert run(*cmd, "--out", tmp_path / "full").exit_code == 0
-    run_killed_after(monkeypatch, 1, *cmd, "--out", tmp_path / "cut")
-    r = run(*cmd, "--out", tmp_path / "cut", "--resume")
-    assert r.exit_code == 0, r.output
-    assert_same_run(tmp_path / "full", tmp_path / "cut")
+    _kill_resume_and_compare(tmp_path, monkeypatch, cmd, kill_after=1)
 
 
 def test_imitate_resume_after_death_equals_uninterrupted(tmp_path, monkeypatch, modular_run):
     cmd = ["imitate", "--expert", modular_run, "--iterations", 4, "--steps-per-iter", 16]
     cmd += ["--num-envs", 2, "--val-episodes", 2, "--batch-size", 32, "--quiet"]
-    assert run(*cmd, "--out", tmp_path / "full").exit_code == 0
-    run_killed_after(monkeypatch, 2, *cmd, "--out", tmp_path / "cut")
-    r = run(*cmd, "--out", tmp_path / "cut", "--resume")
-    assert r.exit_code == 0, r.output
-    assert_same_run(tmp_path / "full", tmp_path / "cut")
+    _kill_resume_and_compare(tmp_path, monkeypatch, cmd, kill_after=2)
     best = [
         torch.load(d / "checkpoints/best.pt", weights_only=False)
         for d in (tmp_path / "full", tmp_path / "cut")
