@@ -50,9 +50,10 @@ class PPOConfig:
     normalize_obs: bool = True  # running mean/std of observations, stored with the checkpoint
     scale_reward: bool = True  # divide rewards by the running std of the discounted return
     collect_threads: int = 1  # torch threads while stepping: more spin against MuJoCo's threads
-    # Torch threads for the update. 1 on purpose (docs/MEMO.md, "Speed"): on a quiet machine 2
-    # gave the MLP nothing and the modular policy's update -36%, but whenever anything else
-    # runs on the cores 2 OpenMP threads spin-wait for each other: updates 5-50x slower.
+    # Torch intra-op threads for the update. 1 on purpose (docs/SPEED.md): on a quiet machine 2
+    # took 10-35% off the update, but whenever anything else runs on the cores its OpenMP
+    # threads spin-wait for each other: updates 5-50x slower. critic_thread uses the second
+    # core without that failure.
     update_threads: int = 1
     # The critic's forward/backward on a second thread during the update (PPO._backward).
     # None: when the env steps physics on more than one thread, i.e. the run owns the cores.

@@ -10,7 +10,7 @@ reward and global-observation kernels live beside their formulas in `morphogen/t
 
 Conventions: arrays are the batch's bound [N, ...] views (any strides); outputs are written in
 place into caller-owned buffers, so a step allocates almost nothing. `cache=True` keeps the
-compiled code on disk: the first env of a fresh install compiles for a few seconds, later
+compiled code on disk: the first env of a fresh install builds and compiles in ~1.5 s, later
 processes load it.
 """
 
