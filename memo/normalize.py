@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import torch
+from numba import njit
 
 
 class RunningNorm:
@@ -46,6 +47,21 @@ class RunningNorm:
         mean, inv = self._tensors()
         return torch.sub(x, mean, out=out).mul_(inv).clamp_(-self.clip, self.clip)
 
+    def rollout_normalizer(self):
+        """`fn(x, raw_out, out)`: copies float32 numpy rows x into raw_out and writes `self(x)`
+        into out, with the statistics as they are now (they are frozen during a rollout).
+
+        The same float32 operations as __call__ (subtract, multiply, clip) in one compiled
+        loop instead of a copy and three torch dispatches: the rollout does this once per env
+        step on caches the physics has just evicted (~40 -> ~10 us per step, centipede-12)."""
+        mean, inv = (t.numpy() for t in self._tensors())
+        clip = np.float32(self.clip)
+
+        def normalize(x: np.ndarray, raw_out: np.ndarray, out: np.ndarray) -> None:
+            _copy_and_normalize(x, mean, inv, clip, raw_out, out)
+
+        return normalize
+
     def state_dict(self) -> dict:
         return {
             "mean": self.mean.copy(),
@@ -73,28 +89,21 @@ class ReturnScaler:
         self.stats = RunningNorm(1)
         self.gamma, self.eps = gamma, eps
 
-    def __call__(self, reward: np.ndarray, done: np.ndarray) -> np.ndarray:
-        self.ret = self.ret * self.gamma + reward
-        self._update_stats(self.ret)
-        self.ret[done] = 0.0
-        return reward / np.sqrt(self.stats.var[0] + self.eps)
+    def scale(self, rewards: np.ndarray, dones: np.ndarray) -> np.ndarray:
+        """A rollout's rewards [T, N] -> float32 scaled rewards [T, N], step by step as if
+        called once per env step: step t's reward is divided by the std of the discounted
+        returns seen up to and including step t. dones [T, N] end the discounted sums.
 
-    def _update_stats(self, x: np.ndarray) -> None:
-        """RunningNorm.update for this one scalar in Python floats (called every env step, where
-        the general vector version's numpy overhead was ~5% of the rollout)."""
+        Nothing here depends on the policy, so the rollout leaves it to after its last step:
+        one compiled pass instead of ~15 numpy calls per step."""
         st = self.stats
-        if not st.update_mask[0]:
-            return
-        n = x.shape[0]
-        b_mean = float(x.sum()) / n
-        dev = x - b_mean
-        b_var = float(dev @ dev) / n
-        mean, var, count = float(st.mean[0]), float(st.var[0]), float(st.count[0])
-        delta, tot = b_mean - mean, count + n
-        st.mean[0] = mean + delta * n / tot
-        st.var[0] = (var * count + b_var * n + delta**2 * count * n / tot) / tot
-        st.count[0] = tot
+        out = np.empty(rewards.shape, dtype=np.float32)
+        _scale_rewards(
+            rewards, dones, self.ret, st.mean, st.var, st.count, bool(st.update_mask[0]),
+            self.gamma, self.eps, out,
+        )  # fmt: skip
         st._cache = None
+        return out
 
     def state_dict(self) -> dict:
         return {"ret": self.ret.copy(), "stats": self.stats.state_dict(), "gamma": self.gamma}
@@ -103,3 +112,43 @@ class ReturnScaler:
         if len(d["ret"]) == len(self.ret):
             self.ret = np.array(d["ret"])
         self.stats = RunningNorm.from_state_dict(d["stats"])
+
+
+# -- compiled loops ------------------------------------------------------------------------------
+@njit(cache=True, nogil=True)
+def _copy_and_normalize(x, mean, inv, clip, raw_out, out):
+    """raw_out = x; out[i, j] = clip((x[i, j] - mean[j]) * inv[j], -clip, clip), all float32."""
+    for i in range(x.shape[0]):
+        for j in range(x.shape[1]):
+            raw_out[i, j] = x[i, j]
+            y = (x[i, j] - mean[j]) * inv[j]
+            out[i, j] = min(max(y, -clip), clip)
+
+
+@njit(cache=True, nogil=True)
+def _scale_rewards(rewards, dones, ret, mean, var, count, update, gamma, eps, out):
+    """ReturnScaler.scale's loop. ret [N] (the discounted sums) and the one-element mean, var,
+    count arrays (the running moments of ret, Chan et al.'s parallel merge) are updated in place."""
+    T, n = rewards.shape
+    for t in range(T):
+        for i in range(n):
+            ret[i] = ret[i] * gamma + rewards[t, i]
+        if update:
+            b_mean = 0.0
+            for i in range(n):
+                b_mean += ret[i]
+            b_mean /= n
+            b_var = 0.0
+            for i in range(n):
+                b_var += (ret[i] - b_mean) ** 2
+            b_var /= n
+            delta, tot = b_mean - mean[0], count[0] + n
+            m2 = var[0] * count[0] + b_var * n + delta**2 * count[0] * n / tot
+            mean[0] = mean[0] + delta * n / tot
+            var[0] = m2 / tot
+            count[0] = tot
+        scale = np.sqrt(var[0] + eps)
+        for i in range(n):
+            out[t, i] = rewards[t, i] / scale
+            if dones[t, i]:
+                ret[i] = 0.0

@@ -22,6 +22,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 import torch
+from numba import njit
 from torch import nn
 
 from memo.normalize import ReturnScaler, RunningNorm
@@ -104,16 +105,26 @@ def compute_gae(
     last_value: [B], the value of the observation after the last transition.
     Returns (advantages [T, B], returns = advantages + values [T, B]).
     """
-    T = rewards.shape[0]
-    adv = torch.zeros_like(rewards)
-    running = torch.zeros_like(last_value)
-    for t in reversed(range(T)):
-        next_value = last_value if t == T - 1 else values[t + 1]
-        alive = 1.0 - dones[t]
-        delta = rewards[t] + gamma * next_value * alive - values[t]
-        running = delta + gamma * lam * alive * running
-        adv[t] = running
+    adv = torch.empty_like(rewards)
+    _gae(rewards.numpy(), values.numpy(), dones.numpy(), last_value.numpy(), gamma, lam, adv.numpy())
     return adv, adv + values
+
+
+@njit(cache=True)
+def _gae(rewards, values, dones, last_value, gamma, lam, adv):
+    """compute_gae's backward recursion on float32 arrays, into adv (a compiled loop: as 256
+    steps of torch ops it took ~7 ms per rollout)."""
+    T, B = rewards.shape
+    gamma, lam = np.float32(gamma), np.float32(lam)
+    one = np.float32(1.0)
+    for b in range(B):
+        running = np.float32(0.0)
+        for t in range(T - 1, -1, -1):
+            next_value = last_value[b] if t == T - 1 else values[t + 1, b]
+            alive = one - dones[t, b]
+            delta = rewards[t, b] + gamma * next_value * alive - values[t, b]
+            running = delta + gamma * lam * alive * running
+            adv[t, b] = running
 
 
 def gaussian_log_prob(actions: torch.Tensor, mean: torch.Tensor, log_std: torch.Tensor) -> torch.Tensor:
@@ -183,6 +194,43 @@ def final_observations(info: dict, done: np.ndarray) -> np.ndarray:
     """
     final = np.asarray(info["final_obs"])
     return final[done] if final.shape[0] == done.shape[0] else final
+
+
+def _truncation(t: int, term, trunc, done: np.ndarray, info: dict) -> tuple[int, np.ndarray, np.ndarray]:
+    """(t, envs truncated but not terminated at step t, their final observations)."""
+    final = final_observations(info, done)
+    keep = np.asarray(trunc)[done] & ~np.asarray(term)[done]
+    return t, np.flatnonzero(done)[keep], final[keep]
+
+
+@njit(cache=True, nogil=True)
+def _sample_actions(mean, std, noise, action, clipped):
+    """action = mean + std * noise, the Gaussian sample the log-prob is of; clipped = the same
+    clipped to [-1, 1], what the env is sent. mean, noise, action, clipped [N, A], std [A]."""
+    for i in range(mean.shape[0]):
+        for k in range(mean.shape[1]):
+            a = mean[i, k] + std[k] * noise[i, k]
+            action[i, k] = a
+            clipped[i, k] = min(max(a, np.float32(-1.0)), np.float32(1.0))
+
+
+@njit(cache=True)
+def _episode_ends(rewards, evals, dones, ep_return, ep_eval, ep_len):
+    """Walks a rollout's [T, N] rewards and dones from the running per-env sums (updated in
+    place); returns the finished episodes' (return, eval return, length) rows, in order."""
+    T, n = rewards.shape
+    ends = np.empty((dones.sum(), 3))
+    k = 0
+    for t in range(T):
+        for i in range(n):
+            ep_return[i] += rewards[t, i]
+            ep_eval[i] += evals[t, i]
+            ep_len[i] += 1
+            if dones[t, i]:
+                ends[k, 0], ends[k, 1], ends[k, 2] = ep_return[i], ep_eval[i], ep_len[i]
+                ep_return[i], ep_eval[i], ep_len[i] = 0.0, 0.0, 0
+                k += 1
+    return ends
 
 
 # -- the trainer ---------------------------------------------------------------------------------
@@ -282,41 +330,48 @@ class PPO:
         """
         cfg, env, policy = self.cfg, self.env, self.policy
         T, N = cfg.num_steps, env.num_envs
-        buf, raw_obs = self._rollout_buffers(T, N, env.obs_dim, env.act_dim)
-        episodes: dict[str, list] = {"return": [], "eval": [], "length": []}
+        buf, raw = self._rollout_buffers(T, N, env.obs_dim, env.act_dim)
+        obs_np, means_np, actions_np = (buf[k].numpy() for k in ("obs", "means", "actions"))
+        truncations: list[tuple[int, np.ndarray, np.ndarray]] = []
         torch.set_num_threads(cfg.collect_threads)
         # All the rollout's sampling noise in one draw: [T, N, A].
-        noise = torch.randn((T, N, env.act_dim), generator=self.gen)
+        noise = torch.randn((T, N, env.act_dim), generator=self.gen).numpy()
         with torch.inference_mode():
+            # The loop runs on caches the physics has just evicted, so each step makes few
+            # calls: compiled loops for the numpy work, one preallocated actor for the torch.
+            normalize, actor = self._rollout_normalizer(), policy.rollout_actor(N)
             log_std = policy.log_std
-            std = log_std.exp()
+            std = log_std.exp().numpy()
             for t in range(T):
-                raw_obs[t] = self.obs
-                obs = self._normalize(torch.from_numpy(raw_obs[t]), out=buf["obs"][t])
-                mean = buf["means"][t]
-                mean.copy_(policy.action_mean(obs))
-                action = torch.addcmul(mean, std, noise[t], out=buf["actions"][t])
-                self.obs, reward, term, trunc, info = env.step(action.clamp(-1.0, 1.0).numpy())
-                done = np.logical_or(term, trunc)
-                self._track_episodes(reward, info, done, episodes)
-                buf["rewards"][t] = self._bootstrapped_reward(reward, term, trunc, done, info)
-                buf["dones"][t] = torch.from_numpy(done)
+                normalize(self.obs, raw["obs"][t], obs_np[t])
+                actor(buf["obs"][t], out=buf["means"][t])
+                _sample_actions(means_np[t], std, noise[t], actions_np[t], raw["clipped"])
+                self.obs, reward, term, trunc, info = env.step(raw["clipped"])
+                # What the rewards need (scaling, episode sums, truncation bootstraps) waits
+                # for the end of the rollout: none of it changes the next action.
+                raw["rewards"][t], raw["eval"][t] = reward, info.get("eval_return_term", reward)
+                np.logical_or(term, trunc, out=raw["dones"][t])
+                if np.any(trunc):
+                    truncations.append(_truncation(t, term, trunc, raw["dones"][t], info))
             # Whole-rollout batched calls: nothing in the loop above depends on them.
             flat_obs = buf["obs"].view(T * N, -1)
             buf["values"].copy_(policy.value(flat_obs).view(T, N))
             buf["logp"].copy_(gaussian_log_prob(buf["actions"], buf["means"], log_std))
             last_value = policy.value(self._normalize(torch.from_numpy(self.obs)))
+            buf["rewards"].copy_(torch.from_numpy(self._bootstrapped_rewards(raw, truncations)))
+        buf["dones"].copy_(torch.from_numpy(raw["dones"]))
+        episodes = self._finished_episodes(raw)
         self.global_step += T * N
         if cfg.normalize_obs:
-            self.norm.update(raw_obs.reshape(T * N, -1))
+            self.norm.update(raw["obs"].reshape(T * N, -1))
         adv, returns = compute_gae(
             buf["rewards"], buf["values"], buf["dones"], last_value, cfg.gamma, cfg.gae_lambda
         )
         buf["adv"], buf["returns"] = adv, returns
         return {k: v for k, v in buf.items() if k != "means"}, episodes
 
-    def _rollout_buffers(self, T: int, N: int, obs_dim: int, act_dim: int) -> tuple[dict, np.ndarray]:
-        """Rollout tensors [T, N, ...] and the raw-obs array [T, N, obs_dim], allocated once.
+    def _rollout_buffers(self, T: int, N: int, obs_dim: int, act_dim: int) -> tuple[dict, dict]:
+        """Rollout tensors [T, N, ...] and numpy arrays of the env's raw outputs, allocated once.
 
         Allocated outside inference mode: the update saves them for backward."""
         key = (T, N, obs_dim, act_dim)
@@ -330,9 +385,15 @@ class PPO:
                 "dones": torch.zeros(T, N),
                 "values": torch.zeros(T, N),
             }
-            self._raw_obs = np.zeros((T, N, obs_dim), dtype=np.float32)
+            self._raw = {
+                "obs": np.zeros((T, N, obs_dim), dtype=np.float32),
+                "rewards": np.zeros((T, N)),
+                "eval": np.zeros((T, N)),
+                "dones": np.zeros((T, N), dtype=bool),
+                "clipped": np.zeros((N, act_dim), dtype=np.float32),
+            }
             self._buffers_key = key
-        return self._buffers, self._raw_obs
+        return self._buffers, self._raw
 
     def _normalize(self, obs, out: torch.Tensor | None = None) -> torch.Tensor:
         """obs [B, obs_dim] (numpy or float32 tensor) -> normalised float32 tensor (into `out`)."""
@@ -341,27 +402,41 @@ class PPO:
             return self.norm(x, out=out)
         return x if out is None else out.copy_(x)
 
-    def _bootstrapped_reward(self, reward, term, trunc, done, info) -> torch.Tensor:
-        """Scaled reward; a truncated (not terminated) episode adds gamma * V(final obs)."""
-        r = self.scaler(reward, done) if self.scaler else np.asarray(reward, dtype=np.float64)
-        r = torch.as_tensor(r, dtype=torch.float32)
-        if np.any(trunc):
-            final = final_observations(info, done)
-            v_final = self.policy.value(self._normalize(final))
-            trunc_of_done = np.asarray(trunc)[done] & ~np.asarray(term)[done]
-            idx = np.flatnonzero(done)[trunc_of_done]
-            r[idx] += self.cfg.gamma * v_final[torch.as_tensor(trunc_of_done)]
-        return r
+    def _rollout_normalizer(self):
+        """`fn(obs, raw_out, out)`: the env's float32 obs copied into raw_out, normalised into out."""
+        if self.cfg.normalize_obs:
+            return self.norm.rollout_normalizer()
 
-    def _track_episodes(self, reward, info, done, episodes) -> None:
-        self.ep_return += reward
-        self.ep_eval += info.get("eval_return_term", reward)
-        self.ep_len += 1
-        for i in np.flatnonzero(done):
-            episodes["return"].append(float(self.ep_return[i]))
-            episodes["eval"].append(float(self.ep_eval[i]))
-            episodes["length"].append(int(self.ep_len[i]))
-        self.ep_return[done], self.ep_eval[done], self.ep_len[done] = 0, 0, 0
+        def copy(obs: np.ndarray, raw_out: np.ndarray, out: np.ndarray) -> None:
+            raw_out[:], out[:] = obs, obs
+
+        return copy
+
+    def _bootstrapped_rewards(self, raw: dict, truncations: list) -> np.ndarray:
+        """Scaled rewards [T, N]; a truncated (not terminated) episode adds gamma * V(final obs)."""
+        if self.scaler:
+            rewards = self.scaler.scale(raw["rewards"], raw["dones"])
+        else:
+            rewards = raw["rewards"].astype(np.float32)
+        if truncations:
+            final = np.concatenate([obs for _, _, obs in truncations])
+            v_final = self.policy.value(self._normalize(final)).numpy()
+            k = 0
+            for t, idx, _ in truncations:
+                rewards[t, idx] += np.float32(self.cfg.gamma) * v_final[k : k + len(idx)]
+                k += len(idx)
+        return rewards
+
+    def _finished_episodes(self, raw: dict) -> dict[str, list]:
+        """The rollout's finished episodes in the order they ended; unfinished sums carry on."""
+        ends = _episode_ends(
+            raw["rewards"], raw["eval"], raw["dones"], self.ep_return, self.ep_eval, self.ep_len
+        )
+        return {
+            "return": ends[:, 0].tolist(),
+            "eval": ends[:, 1].tolist(),
+            "length": ends[:, 2].astype(int).tolist(),
+        }
 
     def update(self, rollout: dict[str, torch.Tensor]) -> dict:
         """epochs x minibatches of Adam on the flattened rollout [T*N, ...]."""

@@ -146,6 +146,15 @@ class ModularPolicy(nn.Module):
     def value(self, obs: torch.Tensor) -> torch.Tensor:
         return self.critic(obs[:, : self.global_dim]).squeeze(-1)
 
+    def rollout_actor(self, rows: int):
+        """The actor for the rollout's per-step forwards: obs [rows, obs_dim] -> mean (into out)."""
+
+        def actor(obs: torch.Tensor, out: torch.Tensor | None = None) -> torch.Tensor:
+            mean = self.action_mean(obs)
+            return mean if out is None else out.copy_(mean)
+
+        return actor
+
     def module_parameters(self, type_name: str) -> list[nn.Parameter]:
         """Every tensor of one type's networks: shared by all its instances."""
         return list(self.modules_by_type[type_name].parameters())

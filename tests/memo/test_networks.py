@@ -98,3 +98,25 @@ def test_mlp_policy_shapes():
     assert p.action_mean(torch.zeros(4, 11)).shape == (4, 3) and p.value(torch.zeros(4, 11)).shape == (4,)
     with pytest.raises(ValueError):
         build_policy(PolicyConfig(kind="gnn", obs_dim=1, act_dim=1))
+
+
+@pytest.mark.parametrize("kind", ["mlp", "modular"])
+def test_rollout_actor_matches_action_mean(kind, centipede6):
+    if kind == "mlp":
+        torch.manual_seed(0)
+        policy = build_policy(PolicyConfig(kind="mlp", obs_dim=40, act_dim=7, hidden=(64, 32)))
+    else:
+        policy, _ = _modular(centipede6)
+    obs = torch.randn(8, policy.cfg.obs_dim)
+    out = torch.full((8, policy.cfg.act_dim), float("nan"))
+    with torch.inference_mode():
+        actor = policy.rollout_actor(8)
+        assert actor(obs, out=out) is out
+        assert torch.allclose(out, policy.action_mean(obs), atol=1e-6)
+
+
+def test_frozen_mlp_refuses_layers_it_does_not_know():
+    from memo.networks.mlp import FrozenMLP
+
+    with pytest.raises(TypeError, match="ReLU"):
+        FrozenMLP(torch.nn.Sequential(torch.nn.Linear(3, 4), torch.nn.ReLU()), rows=2)

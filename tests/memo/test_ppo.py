@@ -4,6 +4,7 @@ import torch
 from fake_env import FakeEnv
 
 from memo.networks import PolicyConfig, build_policy
+from memo.normalize import RunningNorm
 from memo.ppo import PPO, STAT_NAMES, PPOConfig, compute_gae, evaluate
 
 
@@ -105,3 +106,57 @@ def test_ppo_learns_the_fake_task():
         tr.iterate()
     after = evaluate(FakeEnv(num_envs=4, seed=9), tr.policy, tr.norm, 8)["eval_return"]
     assert after > before + 5, (before, after)
+
+
+class RecordingEnv(FakeEnv):
+    """FakeEnv that keeps what each step returned, for an oracle of the rollout's bookkeeping."""
+
+    EPISODE = 20  # episodes end inside a 64-step rollout
+
+    def __init__(self, **kw):
+        super().__init__(**kw)
+        self.record: list[tuple] = []
+
+    def step(self, actions):
+        obs, reward, term, trunc, info = super().step(actions)
+        final = info["final_obs"].copy() if "final_obs" in info else None
+        self.record.append((reward.copy(), term.copy(), trunc.copy(), final, info["eval_return_term"].copy()))
+        return obs, reward, term, trunc, info
+
+
+def test_rollout_rewards_and_episodes_match_a_step_by_step_oracle():
+    """Scaling, truncation bootstraps and episode sums are done after the rollout's last step:
+    they must equal doing them at every step, as written here from their definitions."""
+    tr = _trainer(6)
+    tr.env = env = RecordingEnv(num_envs=4, seed=6)
+    tr.iterate()  # the scaler and the normaliser have history
+    env.record.clear()
+    norm = RunningNorm.from_state_dict(tr.norm.state_dict())  # frozen during the rollout
+    ret, var, count = tr.scaler.ret.copy(), float(tr.scaler.stats.var[0]), float(tr.scaler.stats.count[0])
+    mean = float(tr.scaler.stats.mean[0])
+    ep_ret = tr.ep_return.copy()
+    rollout, episodes = tr.collect()
+
+    gamma, expected, expected_returns = tr.cfg.gamma, [], []
+    for reward, term, trunc, final, _ in env.record:
+        done = term | trunc
+        ret = ret * gamma + reward
+        n, b_mean, b_var = len(ret), ret.mean(), ret.var()
+        delta, tot = b_mean - mean, count + n
+        mean, var = mean + delta * n / tot, (var * count + b_var * n + delta**2 * count * n / tot) / tot
+        count = tot
+        ret[done] = 0.0
+        r = torch.as_tensor(reward / np.sqrt(var + 1e-8), dtype=torch.float32)
+        if trunc.any():
+            with torch.no_grad():
+                v = tr.policy.value(norm(torch.as_tensor(final)))
+            r[trunc & ~term] += gamma * v[trunc & ~term]
+        expected.append(r)
+        ep_ret = ep_ret + reward
+        expected_returns += [float(ep_ret[i]) for i in np.flatnonzero(done)]
+        ep_ret[done] = 0.0
+    assert any(rec[2].any() for rec in env.record), "the rollout must contain truncations"
+    assert torch.allclose(rollout["rewards"], torch.stack(expected), rtol=1e-5, atol=1e-6)
+    assert episodes["return"] == pytest.approx(expected_returns, rel=1e-12)
+    assert episodes["length"] == [20] * len(expected_returns)
+    assert rollout["dones"].sum() == len(expected_returns)
