@@ -128,9 +128,35 @@ def _gae(rewards, values, dones, last_value, gamma, lam, adv):
 
 
 def gaussian_log_prob(actions: torch.Tensor, mean: torch.Tensor, log_std: torch.Tensor) -> torch.Tensor:
-    """Diagonal Gaussian log-density. actions, mean [B, A], log_std [A] -> [B]."""
-    z = (actions - mean) * torch.exp(-log_std)
-    return (-0.5 * z.pow(2) - log_std - LOG_SQRT_2PI).sum(-1)
+    """Diagonal Gaussian log-density. actions, mean [..., A], log_std [A] -> [...]."""
+    return _GaussianLogProb.apply(actions, mean, log_std)
+
+
+class _GaussianLogProb(torch.autograd.Function):
+    """log N(a; mean, exp(log_std)^2) summed over the last dim, with its gradient written out.
+
+    As nine autograd ops (sub, exp, mul, pow, ...) it cost ~200 us more per 512-row minibatch
+    than this one node, about an eighth of the actor's whole update step (measured; the
+    gradients agree with autograd's, tests/memo/test_ppo.py)."""
+
+    @staticmethod
+    def forward(ctx, actions, mean, log_std):
+        inv_std = torch.exp(-log_std)
+        z = (actions - mean) * inv_std
+        ctx.save_for_backward(z, inv_std)
+        return z.square().sum(-1).mul_(-0.5) - (log_std.sum() + LOG_SQRT_2PI * mean.shape[-1])
+
+    @staticmethod
+    def backward(ctx, grad):
+        # d logp / d mean = z / std = -d logp / d actions; d logp / d log_std = z^2 - 1
+        z, inv_std = ctx.saved_tensors
+        gz = z * grad.unsqueeze(-1)
+        d_mean = gz * inv_std
+        d_actions = -d_mean if ctx.needs_input_grad[0] else None
+        d_log_std = None
+        if ctx.needs_input_grad[2]:
+            d_log_std = (gz * z).reshape(-1, z.shape[-1]).sum(0) - grad.sum()
+        return d_actions, d_mean if ctx.needs_input_grad[1] else None, d_log_std
 
 
 STAT_NAMES = ("pg_loss", "v_loss", "approx_kl", "clipfrac")
@@ -141,21 +167,29 @@ def policy_loss(
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """Clipped surrogate - entropy bonus on one minibatch of [M, ...] tensors: the actor's part.
 
+    mb["adv"] comes normalised over the minibatch when cfg.norm_adv (`normalize_advantages`).
     Returns (loss, detached [pg_loss, approx_kl, clipfrac])."""
     mean = policy.action_mean(mb["obs"])
     logp = gaussian_log_prob(mb["actions"], mean, policy.log_std)
     log_ratio = logp - mb["logp"]
     ratio = log_ratio.exp()
     adv = mb["adv"]
-    if cfg.norm_adv:
-        adv = (adv - adv.mean()) / (adv.std() + 1e-8)
     pg_loss = torch.max(-adv * ratio, -adv * ratio.clamp(1 - cfg.clip, 1 + cfg.clip)).mean()
-    entropy = (policy.log_std + 0.5 + LOG_SQRT_2PI).sum()
+    loss = pg_loss
+    if cfg.ent_coef:  # the default 0 skips the term: its four ops and their backward
+        loss = loss - cfg.ent_coef * (policy.log_std + 0.5 + LOG_SQRT_2PI).sum()
     with torch.no_grad():  # a tensor, not floats: .item() per minibatch costs more than the math
         stats = torch.stack(
             [pg_loss, ((ratio - 1) - log_ratio).mean(), ((ratio - 1).abs() > cfg.clip).float().mean()]
         )
-    return pg_loss - cfg.ent_coef * entropy, stats
+    return loss, stats
+
+
+def normalize_advantages(adv: torch.Tensor, minibatches: int) -> None:
+    """In place: each of the `minibatches` consecutive slices of adv to mean 0, std 1 (PPO's
+    per-minibatch advantage normalisation, for all minibatches of an epoch in one call)."""
+    rows = adv[: adv.shape[0] // minibatches * minibatches].view(minibatches, -1)
+    rows.sub_(rows.mean(1, keepdim=True)).div_(rows.std(1, keepdim=True) + 1e-8)
 
 
 def value_loss(policy: nn.Module, mb: dict[str, torch.Tensor]) -> torch.Tensor:
@@ -233,6 +267,60 @@ def _episode_ends(rewards, evals, dones, ep_return, ep_eval, ep_len):
     return ends
 
 
+class FlatParameters:
+    """Trainable parameters made views of one flat tensor, and their gradients of another.
+
+    Zeroing, clipping and Adam then run one kernel over every parameter rather than one per
+    tensor: 25 -> ~5 ms of each centipede-12 update (40 minibatches of a 13-tensor MLP policy,
+    measured). Backward accumulates into the preset gradient views in place, so they stay
+    views; nothing may set a parameter's .grad to None or replace its .data afterwards.
+    """
+
+    def __init__(self, params: list[nn.Parameter]):
+        n = sum(p.numel() for p in params)
+        self.data, self.grad = torch.zeros(n), torch.zeros(n)
+        self.data.grad = self.grad  # what Adam reads
+        self.sizes = [p.numel() for p in params]
+        offset = 0
+        for p, k in zip(params, self.sizes, strict=True):
+            self.data[offset : offset + k].copy_(p.detach().reshape(-1))
+            p.data = self.data[offset : offset + k].view_as(p)
+            p.grad = self.grad[offset : offset + k].view_as(p)
+            offset += k
+
+    def clip_grad_norm(self, max_norm: float) -> torch.Tensor:
+        """torch.nn.utils.clip_grad_norm_ on the flat gradient (same coefficient, 2 ops)."""
+        norm = torch.linalg.vector_norm(self.grad)
+        self.grad.mul_(torch.clamp(max_norm / (norm + 1e-6), max=1.0))
+        return norm
+
+    def optimizer_state(self, state: dict) -> dict:
+        """An Adam state_dict for the flat tensor; one saved per parameter (runs written
+        before the flat layout) has its moments concatenated in parameter order."""
+        params = state["param_groups"][0]["params"]
+        if len(params) == 1 or len(params) != len(self.sizes):
+            return state
+        saved = [state["state"].get(i) for i in params]  # None: never had a gradient
+        if not any(saved) or any(
+            st is not None and st["exp_avg"].numel() != k for st, k in zip(saved, self.sizes, strict=True)
+        ):
+            return state  # nothing to merge, or a mismatch: Adam's own check reports it
+        step = next(st["step"] for st in saved if st is not None)
+        step = step.clone() if torch.is_tensor(step) else step  # Adam increments it in place
+
+        def moment(name: str) -> torch.Tensor:
+            return torch.cat(
+                [
+                    torch.zeros(k) if st is None else st[name].reshape(-1)
+                    for st, k in zip(saved, self.sizes, strict=True)
+                ]
+            )
+
+        merged = {"step": step, "exp_avg": moment("exp_avg"), "exp_avg_sq": moment("exp_avg_sq")}
+        groups = [{**state["param_groups"][0], "params": [0]}]
+        return {"state": {0: merged}, "param_groups": groups}
+
+
 # -- the trainer ---------------------------------------------------------------------------------
 class PPO:
     """Holds everything a run must checkpoint: policy, optimiser, normaliser, RNG, counters."""
@@ -242,10 +330,11 @@ class PPO:
     ):
         self.env, self.policy, self.cfg = env, policy, cfg
         self.params = [p for p in policy.parameters() if p.requires_grad]
+        self.flat = FlatParameters(self.params)
         use_thread = cfg.critic_thread if cfg.critic_thread is not None else getattr(env, "nthread", 1) > 1
         self._critic_thread = ThreadPoolExecutor(1, thread_name_prefix="critic") if use_thread else None
         # fused: one kernel for all parameters (the per-tensor loop cost ~1 ms per step)
-        self.opt = torch.optim.Adam(self.params, lr=cfg.lr, eps=1e-5, fused=True)
+        self.opt = torch.optim.Adam([self.flat.data], lr=cfg.lr, eps=1e-5, fused=True)
         self.norm = norm if norm is not None else RunningNorm(env.obs_dim)
         self.scaler = ReturnScaler(env.num_envs, cfg.gamma) if cfg.scale_reward else None
         self.gen = torch.Generator().manual_seed(seed)
@@ -277,7 +366,7 @@ class PPO:
 
     def load_state_dict(self, d: dict) -> None:
         self.policy.load_state_dict(d["policy"])
-        self.opt.load_state_dict(d["optimizer"])
+        self.opt.load_state_dict(self.flat.optimizer_state(d["optimizer"]))
         self.norm = RunningNorm.from_state_dict(d["normalizer"])
         if self.scaler and d.get("scaler"):
             self.scaler.load_state_dict(d["scaler"])
@@ -469,11 +558,13 @@ class PPO:
             perm = torch.randperm(cfg.batch_size, generator=self.gen)
             for k, v in flat.items():
                 torch.index_select(v, 0, perm, out=shuffled[k])
+            if cfg.norm_adv:
+                normalize_advantages(shuffled["adv"], cfg.minibatches)
             for start in range(0, mb_size * cfg.minibatches, mb_size):
                 mb = {k: v[start : start + mb_size] for k, v in shuffled.items()}
-                self.opt.zero_grad(set_to_none=True)
+                self.flat.grad.zero_()
                 stats.append(self._backward(mb))
-                nn.utils.clip_grad_norm_(self.params, cfg.max_grad_norm, foreach=True)
+                self.flat.clip_grad_norm(cfg.max_grad_norm)
                 self.opt.step()
 
     def _backward(self, mb: dict[str, torch.Tensor]) -> torch.Tensor:

@@ -1,3 +1,5 @@
+import math
+
 import numpy as np
 import pytest
 import torch
@@ -5,7 +7,16 @@ from fake_env import FakeEnv
 
 from memo.networks import PolicyConfig, build_policy
 from memo.normalize import RunningNorm
-from memo.ppo import PPO, STAT_NAMES, PPOConfig, compute_gae, evaluate
+from memo.ppo import (
+    PPO,
+    STAT_NAMES,
+    FlatParameters,
+    PPOConfig,
+    compute_gae,
+    evaluate,
+    gaussian_log_prob,
+    normalize_advantages,
+)
 
 
 def test_gae_against_hand_computation():
@@ -160,3 +171,66 @@ def test_rollout_rewards_and_episodes_match_a_step_by_step_oracle():
     assert episodes["return"] == pytest.approx(expected_returns, rel=1e-12)
     assert episodes["length"] == [20] * len(expected_returns)
     assert rollout["dones"].sum() == len(expected_returns)
+
+
+def test_gaussian_log_prob_and_its_gradient_match_the_formula():
+    gen = torch.Generator().manual_seed(0)
+    actions = torch.randn(2, 5, 3, generator=gen, dtype=torch.double, requires_grad=True)
+    mean = torch.randn(2, 5, 3, generator=gen, dtype=torch.double, requires_grad=True)
+    log_std = torch.randn(3, generator=gen, dtype=torch.double, requires_grad=True)
+    assert torch.autograd.gradcheck(gaussian_log_prob, (actions, mean, log_std))
+    z = (actions - mean) / log_std.exp()
+    formula = (-0.5 * z**2 - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
+    assert torch.allclose(gaussian_log_prob(actions, mean, log_std), formula)
+    dist = torch.distributions.Normal(mean, log_std.exp())
+    assert torch.allclose(gaussian_log_prob(actions, mean, log_std), dist.log_prob(actions).sum(-1))
+
+
+def test_advantages_are_normalised_per_minibatch():
+    adv = torch.randn(4 * 16 + 3, generator=torch.Generator().manual_seed(1)) * 5 + 2
+    expected = [(a - a.mean()) / (a.std() + 1e-8) for a in adv[:64].split(16)]
+    normalize_advantages(adv, 4)
+    assert torch.allclose(adv[:64], torch.cat(expected), atol=1e-6)
+
+
+def _mlp(seed: int):
+    torch.manual_seed(seed)
+    return build_policy(PolicyConfig(kind="mlp", obs_dim=6, act_dim=2, hidden=(8, 8)))
+
+
+def _loss(policy, x):
+    return policy.action_mean(x).pow(2).sum() + policy.value(x).sum() + policy.log_std.sum()
+
+
+def test_flat_parameters_train_like_per_tensor_adam_and_load_its_state():
+    x = torch.randn(16, 6, generator=torch.Generator().manual_seed(0))
+    plain = _mlp(0)
+    opt = torch.optim.Adam(plain.parameters(), lr=1e-2, eps=1e-5)
+    for _ in range(2):
+        opt.zero_grad()
+        _loss(plain, x).backward()
+        torch.nn.utils.clip_grad_norm_(list(plain.parameters()), 0.5)
+        opt.step()
+
+    flat_policy = _mlp(1)
+    flat_policy.load_state_dict(plain.state_dict())
+    flat = FlatParameters(list(flat_policy.parameters()))
+    flat_opt = torch.optim.Adam([flat.data], lr=1e-2, eps=1e-5)
+    flat_opt.load_state_dict(flat.optimizer_state(opt.state_dict()))  # a per-parameter state
+    for policy, step in ((plain, opt), (flat_policy, flat_opt)):
+        if policy is plain:
+            step.zero_grad()
+        else:
+            flat.grad.zero_()
+        _loss(policy, x).backward()
+        if policy is plain:
+            norm = torch.nn.utils.clip_grad_norm_(list(plain.parameters()), 0.5)
+        else:
+            assert torch.allclose(flat.clip_grad_norm(0.5), norm)
+        step.step()
+    for p, q in zip(plain.parameters(), flat_policy.parameters(), strict=True):
+        assert torch.allclose(p, q, atol=1e-6)
+        assert q.grad is not None and q.grad.data_ptr() != p.grad.data_ptr()
+    # the parameters are views of the flat tensor: one write reaches them all
+    flat.data.zero_()
+    assert all(not p.detach().any() for p in flat_policy.parameters())
