@@ -1,62 +1,82 @@
 """PPO env steps/s end to end on one robot, against the env's raw rate and stable-baselines3.
 
-    .venv/bin/python benchmarks/train_speed.py [--robot robots/centipede-12.yaml] [--updates 6]
+    .venv/bin/python benchmarks/train_speed.py [--robot robots/centipede-12.yaml] [--rounds 8]
 
-All three measured in this run with the same rollout (num_envs x num_steps) and minibatch size:
+Four contestants, all with the same rollout (num_envs x num_steps), minibatch and epochs:
   ceiling  BatchedEnv stepping random actions, no policy (the 2-thread physics ceiling)
-  memo     memo.ppo.PPO, MLP policy and modular policy (collection + update wall clock)
-  sb3      stable-baselines3 PPO (MlpPolicy, same sizes) on a vector env of the Gymnasium env
+  memo     memo.ppo.PPO with the MLP policy, and with the modular policy (collection + update)
+  sb3      stable-baselines3 PPO (MlpPolicy, the same 64x64 tanh net) on a vector env of the
+           Gymnasium env, SB3's usual path, with torch's default thread count
+
+All four are built and warmed up first (one iteration each), then timed in rounds: each round
+runs one iteration (num_envs x num_steps env steps) of every contestant, in an order that
+rotates, so a slow spell of this shared machine hits all of them alike. Reported: the median
+rate over rounds, and the median over rounds of each round's ratio.
 """
 
 from __future__ import annotations
 
 import argparse
 import time
+from collections.abc import Callable
 
 import numpy as np
 import torch
 
+# stable-baselines3 runs with torch's own default (a process to itself would have it); memo's
+# trainer sets its threads itself (PPOConfig.collect_threads / update_threads).
+TORCH_DEFAULT_THREADS = torch.get_num_threads()
 
-def ceiling(robot, task, num_envs, steps) -> float:
+
+def timed(fn: Callable[[], object]) -> Callable[[], float]:
+    def run() -> float:
+        t = time.perf_counter()
+        fn()
+        return time.perf_counter() - t
+
+    return run
+
+
+def ceiling(robot, task, num_envs, num_steps) -> Callable[[], float]:
+    """One rollout's worth of env steps with random actions."""
     from morphogen.envs import make_env
 
     env = make_env(robot, task=task, num_envs=num_envs, seed=0)
     env.reset()
-    rng = np.random.default_rng(0)
-    acts = rng.uniform(-1, 1, (steps, num_envs, env.act_dim))
-    t = time.perf_counter()
-    for a in acts:
-        env.step(a)
-    return steps * num_envs / (time.perf_counter() - t)
+    acts = np.random.default_rng(0).uniform(-1, 1, (num_steps, num_envs, env.act_dim))
+
+    def run() -> None:
+        for a in acts:
+            env.step(a)
+
+    return timed(run)
 
 
-def memo_rate(robot, task, kind, num_envs, num_steps, minibatches, updates, update_threads=0) -> float:
+def memo(robot, task, kind, num_envs, num_steps, minibatches, rounds) -> Callable[[], float]:
+    """One PPO iteration (collect + update) of memo's trainer."""
     import morphogen
     from memo.networks import build_policy
     from memo.ppo import PPO, PPOConfig
     from memo.train import NetConfig, policy_config
     from morphogen.envs import make_env
 
-    built = morphogen.build_file(robot)
-    env = make_env(built, task=task, num_envs=num_envs, seed=0)
+    env = make_env(morphogen.build_file(robot), task=task, num_envs=num_envs, seed=0)
     cfg = PPOConfig(
-        total_steps=num_envs * num_steps * (updates + 1),
+        total_steps=num_envs * num_steps * (rounds + 2),
         num_envs=num_envs,
         num_steps=num_steps,
         minibatches=minibatches,
-        **({"update_threads": update_threads} if update_threads else {}),
     )
     torch.manual_seed(0)
     trainer = PPO(env, build_policy(policy_config(kind, env, NetConfig())), cfg)
-    trainer.iterate()  # warm-up: allocations, first normaliser update
-    t = time.perf_counter()
-    for _ in range(updates):
-        trainer.iterate()
-    return updates * cfg.batch_size / (time.perf_counter() - t)
+    return timed(trainer.iterate)
 
 
-def sb3_rate(robot, task, num_envs, num_steps, minibatch, updates) -> float:
+def sb3(robot, task, num_envs, num_steps, minibatch) -> Callable[[], float]:
+    """One PPO iteration of stable-baselines3 at memo's defaults (gamma, lambda, lr, clipping),
+    timed from its rollout's start: learn()'s own set-up (~1% of an iteration) is left out."""
     from stable_baselines3 import PPO as SB3PPO
+    from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.env_util import make_vec_env
 
     import morphogen  # noqa: F401  (registers morphogen/Locomotion-v0)
@@ -77,10 +97,22 @@ def sb3_rate(robot, task, num_envs, num_steps, minibatch, updates) -> float:
         verbose=0,
         device="cpu",
     )
-    model.learn(num_envs * num_steps)  # warm-up
-    t = time.perf_counter()
-    model.learn(num_envs * num_steps * updates, reset_num_timesteps=False)
-    return num_envs * num_steps * updates / (time.perf_counter() - t)
+
+    class RolloutStart(BaseCallback):
+        def _on_rollout_start(self) -> None:
+            self.t = time.perf_counter()
+
+        def _on_step(self) -> bool:
+            return True
+
+    mark = RolloutStart()
+
+    def run() -> float:
+        torch.set_num_threads(TORCH_DEFAULT_THREADS)
+        model.learn(num_envs * num_steps, reset_num_timesteps=False, callback=mark)
+        return time.perf_counter() - mark.t
+
+    return run
 
 
 def main() -> None:
@@ -90,32 +122,43 @@ def main() -> None:
     ap.add_argument("--num-envs", type=int, default=8)
     ap.add_argument("--num-steps", type=int, default=256)
     ap.add_argument("--minibatches", type=int, default=4, help="8 x 256 / 4 = minibatch 512")
-    ap.add_argument("--updates", type=int, default=6)
+    ap.add_argument("--rounds", type=int, default=8)
     ap.add_argument("--skip-sb3", action="store_true")
-    ap.add_argument(
-        "--update-threads",
-        type=int,
-        default=0,
-        help="memo's torch threads in the update (0: PPOConfig default)",
-    )
     a = ap.parse_args()
     mb = a.num_envs * a.num_steps // a.minibatches
     print(
         f"{a.robot} {a.task}: {a.num_envs} envs x {a.num_steps} steps, minibatch {mb}, 10 epochs, "
-        f"{a.updates} updates, memo update threads {a.update_threads or 'default'}"
+        f"{a.rounds} rounds"
     )
-    ceil = ceiling(a.robot, a.task, a.num_envs, a.num_steps * a.updates)
-    rows = {"ceiling (no policy)": ceil}
+    runs = {"ceiling (no policy)": ceiling(a.robot, a.task, a.num_envs, a.num_steps)}
     for kind in ("mlp", "modular"):
-        rows[f"memo PPO {kind}"] = memo_rate(
-            a.robot, a.task, kind, a.num_envs, a.num_steps, a.minibatches, a.updates, a.update_threads
+        runs[f"memo PPO {kind}"] = memo(
+            a.robot, a.task, kind, a.num_envs, a.num_steps, a.minibatches, a.rounds
         )
     if not a.skip_sb3:
-        rows["sb3 PPO mlp"] = sb3_rate(a.robot, a.task, a.num_envs, a.num_steps, mb, a.updates)
-    sb3 = rows.get("sb3 PPO mlp")
-    print(f"{'':24s} {'steps/s':>9s} {'/ceiling':>9s} {'/sb3':>7s}")
-    for name, r in rows.items():
-        print(f"{name:24s} {r:9.0f} {r / ceil:9.2f} {r / sb3 if sb3 else float('nan'):7.2f}")
+        runs["sb3 PPO mlp"] = sb3(a.robot, a.task, a.num_envs, a.num_steps, mb)
+    for run in runs.values():  # warm-up: allocations, compilation, first normaliser update
+        run()
+    names = list(runs)
+    rates = {name: [] for name in names}
+    for r in range(a.rounds):
+        for name in names[r % len(names) :] + names[: r % len(names)]:
+            rates[name].append(a.num_envs * a.num_steps / runs[name]())
+        print(f"round {r + 1}/{a.rounds}: " + ", ".join(f"{n} {rates[n][-1]:.0f}" for n in names), flush=True)
+    report(rates)
+
+
+def report(rates: dict[str, list[float]]) -> None:
+    ceil = np.array(rates["ceiling (no policy)"])
+    sb3_rates = np.array(rates["sb3 PPO mlp"]) if "sb3 PPO mlp" in rates else None
+    print(f"\n{'':22s} {'steps/s':>9s} {'/ceiling':>9s} {'/sb3':>6s}   (medians over rounds; /sb3 range)")
+    for name, r in rates.items():
+        r = np.array(r)
+        vs_sb3 = r / sb3_rates if sb3_rates is not None else np.array([np.nan])
+        print(
+            f"{name:22s} {np.median(r):9.0f} {np.median(r / ceil):9.2f} {np.median(vs_sb3):6.2f}"
+            f"   ({vs_sb3.min():.2f}-{vs_sb3.max():.2f})"
+        )
 
 
 if __name__ == "__main__":

@@ -248,6 +248,17 @@ def _sample_actions(mean, std, noise, action, clipped):
             clipped[i, k] = min(max(a, np.float32(-1.0)), np.float32(1.0))
 
 
+@njit(cache=True, nogil=True)
+def _record_step(reward, eval_reward, term, trunc, rewards_out, eval_out, dones_out) -> bool:
+    """Step t's rewards and dones into the rollout's rows; True if any env was truncated."""
+    any_trunc = False
+    for i in range(reward.shape[0]):
+        rewards_out[i], eval_out[i] = reward[i], eval_reward[i]
+        dones_out[i] = term[i] or trunc[i]
+        any_trunc |= trunc[i]
+    return any_trunc
+
+
 @njit(cache=True)
 def _episode_ends(rewards, evals, dones, ep_return, ep_eval, ep_len):
     """Walks a rollout's [T, N] rewards and dones from the running per-env sums (updated in
@@ -438,9 +449,10 @@ class PPO:
                 self.obs, reward, term, trunc, info = env.step(raw["clipped"])
                 # What the rewards need (scaling, episode sums, truncation bootstraps) waits
                 # for the end of the rollout: none of it changes the next action.
-                raw["rewards"][t], raw["eval"][t] = reward, info.get("eval_return_term", reward)
-                np.logical_or(term, trunc, out=raw["dones"][t])
-                if np.any(trunc):
+                eval_reward = info.get("eval_return_term", reward)
+                if _record_step(
+                    reward, eval_reward, term, trunc, raw["rewards"][t], raw["eval"][t], raw["dones"][t]
+                ):
                     truncations.append(_truncation(t, term, trunc, raw["dones"][t], info))
             # Whole-rollout batched calls: nothing in the loop above depends on them.
             flat_obs = buf["obs"].view(T * N, -1)

@@ -84,6 +84,7 @@ class BatchedEnv:
         self._broken = broken_actuators(options, robot.partition.joints)
         apply_to_model(self.model, options, self.idx.actuator, self._broken)
         self.task = task_cls(task, robot, self.model)
+        self._penalty_row = self.task.term_names.index("action_penalty")
         self.nthread = min(nthread, num_envs)  # physics threads
         self.batch = mujoco.batch.Batch(self.model, num_envs, nthread=self.nthread, persistent=True)
         self.sim = _Arrays(self.batch, _BOUND + (_BOUND_GRASP if task.kind == "grasp" else ()))
@@ -149,14 +150,17 @@ class BatchedEnv:
         self.batch.step(nstep=self.config.frame_skip, stage=_STAGE_VEL)
         terms, terminated, success = self.task.evaluate(self.sim, before, self._action, self._global_out)
         n = self.num_envs
-        reward, truncated, done = np.empty(n), np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_)
+        reward, eval_reward = np.empty(n), np.empty(n)
+        truncated, done = np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_)
         finished = kernels.finish_step(
             self.batch.warning, _BAD_WARNINGS, self._warnings_seen, self.steps, self.config.episode_steps,
-            terms, terminated, reward, truncated, done,
+            terms, terminated, self._penalty_row, reward, eval_reward, truncated, done,
         )  # fmt: skip
         obs = self._observe(with_global=False)  # evaluate wrote the global part
-        named = dict(zip(self.task.term_names, terms, strict=True))
-        info = {"reward_terms": named, "eval_return_term": reward - named["action_penalty"]}
+        info = {
+            "reward_terms": dict(zip(self.task.term_names, terms, strict=True)),
+            "eval_return_term": eval_reward,
+        }
         if success is not None:
             info["success"] = success
         if self.autoreset and finished:

@@ -60,8 +60,9 @@ def joint_observations(qpos, qvel, xpos, xmat, root, joint_body, joint_qpos, joi
 
 @njit(cache=True, nogil=True)
 def finish_step(
-    warning, bad_warnings, seen, steps, episode_steps, terms, terminated, reward, truncated, done
-):
+    warning, bad_warnings, seen, steps, episode_steps, terms, terminated, penalty_row,
+    reward, eval_reward, truncated, done,
+):  # fmt: skip
     """The env-level bookkeeping after physics and the task's evaluate, per env i, in one pass:
 
     - unstable: MuJoCo checks qpos, qvel and qacc for NaN, inf and huge values every substep,
@@ -69,7 +70,9 @@ def finish_step(
       only the counter (warning[i, w, 1], against `seen`) tells. Such an env gets no reward for
       the step (its terms are zeroed) and is terminated. (A bad value elsewhere in the state
       reaches qacc within a substep.)
-    - reward = sum of the terms; steps += 1; truncated at episode_steps unless terminated.
+    - reward = sum of the terms; eval_reward = the same without terms[penalty_row] (the
+      action penalty: the paper's curves leave it out); steps += 1; truncated at episode_steps
+      unless terminated.
 
     Returns the number of done (terminated or truncated) envs.
     """
@@ -82,7 +85,11 @@ def finish_step(
             seen[i] = count
             terms[:, i] = 0.0
             terminated[i] = True
-        reward[i] = terms[:, i].sum()
+        total = 0.0
+        for k in range(terms.shape[0]):
+            total += terms[k, i]
+        reward[i] = total
+        eval_reward[i] = total - terms[penalty_row, i]
         steps[i] += 1
         truncated[i] = steps[i] >= episode_steps and not terminated[i]
         done[i] = terminated[i] or truncated[i]
