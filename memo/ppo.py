@@ -160,6 +160,7 @@ class _GaussianLogProb(torch.autograd.Function):
 
 
 STAT_NAMES = ("pg_loss", "v_loss", "approx_kl", "clipfrac")
+MINIBATCH_KEYS = ("obs", "actions", "logp", "adv", "returns")  # what the losses read
 
 
 def policy_loss(
@@ -550,7 +551,7 @@ class PPO:
         torch.set_num_threads(cfg.update_threads)
         stats: list[torch.Tensor] = []
         with flush_denormals():
-            self._epochs(flat, mb_size, stats)
+            self._epochs({k: flat[k] for k in MINIBATCH_KEYS}, mb_size, stats)
         torch.set_num_threads(cfg.collect_threads)
         out = dict(zip(STAT_NAMES, torch.stack(stats).mean(0).tolist(), strict=True))
         var_y = flat["returns"].var()
