@@ -14,7 +14,7 @@ from morphogen.build.context import BuildContext, TypeMismatch
 from morphogen.errors import BuildError, Problem, SpecError
 from morphogen.partition import Partition
 from morphogen.spec.modules import HeadSpec, LegSpec, SegmentSpec
-from morphogen.spec.robots import CentipedeSpec, ClawSpec, HybridSpec, RobotSpec, WormSpec
+from morphogen.spec.robots import SPARSE_FROM_DOFS, CentipedeSpec, ClawSpec, HybridSpec, RobotSpec, WormSpec
 
 CLEARANCE = 0.01  # m above the floor at which walkers start, so they settle rather than pop
 
@@ -77,9 +77,19 @@ def build(spec: RobotSpec, source: str = "<spec>") -> BuiltRobot:
     except ValueError as err:
         raise _refused(spec, source, str(err)) from None
     partition.check_against(model)
+    _set_jacobian(mjspec, model, spec.physics.jacobian)
     built = BuiltRobot(spec=spec, mjspec=mjspec, partition=partition)
     built.__dict__["model"] = model  # already compiled: seed the cached_property
     return built
+
+
+def _set_jacobian(mjspec: mujoco.MjSpec, model: mujoco.MjModel, choice: str) -> None:
+    """The Jacobian layout into the spec (every scene copies it) and the compiled model."""
+    if choice == "auto":
+        choice = "sparse" if model.nv >= SPARSE_FROM_DOFS else "dense"
+    layout = mujoco.mjtJacobian.mjJAC_SPARSE if choice == "sparse" else mujoco.mjtJacobian.mjJAC_DENSE
+    mjspec.option.jacobian = layout
+    model.opt.jacobian = layout
 
 
 def _refused(spec: RobotSpec, source: str, error: str) -> BuildError:

@@ -9,6 +9,10 @@ from pydantic import Field, TypeAdapter
 from morphogen.spec.base import Spec
 from morphogen.spec.modules import ArmSpec, FingerSpec, HeadSpec, LegSpec, PalmSpec, SegmentSpec
 
+# MuJoCo's own "auto" goes sparse at nv >= 60; on this project's robots sparse was already
+# 1.15-1.39x faster at nv 36-54 and slower (0.74-0.92x) at nv <= 24 (docs/SPEED.md).
+SPARSE_FROM_DOFS = 32
+
 RobotName = Annotated[str, Field(pattern=r"^[a-z0-9][a-z0-9_.-]*$", max_length=64)]
 
 
@@ -17,6 +21,13 @@ class PhysicsSpec(Spec):
 
     timestep: float = Field(0.005, gt=0.0, le=0.05, description="s per physics step")
     friction: float = Field(1.0, gt=0.0, le=5.0, description="sliding friction of robot geoms")
+    jacobian: Literal["auto", "dense", "sparse"] = Field(
+        "auto",
+        description=(
+            "constraint Jacobian layout (the same physics, another speed): auto = sparse from "
+            f"{SPARSE_FROM_DOFS} degrees of freedom, where it measured faster on our robots"
+        ),
+    )
 
 
 class _Robot(Spec):

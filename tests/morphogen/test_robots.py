@@ -67,3 +67,19 @@ def test_partition_json_round_trips(path):
     from morphogen.partition import Partition
 
     assert Partition.from_dict(robot.partition.to_dict()) == robot.partition
+
+
+@pytest.mark.parametrize(("name", "layout"), [("centipede-4", "dense"), ("centipede-12", "sparse")])
+def test_jacobian_layout_follows_the_size_unless_the_spec_sets_it(name, layout):
+    from morphogen.spec.robots import SPARSE_FROM_DOFS
+
+    codes = {"dense": mujoco.mjtJacobian.mjJAC_DENSE, "sparse": mujoco.mjtJacobian.mjJAC_SPARSE}
+    robot = build(load_robot(f"robots/{name}.yaml"))
+    assert (robot.model.nv >= SPARSE_FROM_DOFS) == (layout == "sparse")
+    assert robot.model.opt.jacobian == codes[layout]
+    assert mujoco.MjModel.from_xml_string(robot.mjspec.to_xml()).opt.jacobian == codes[layout]
+    other = "dense" if layout == "sparse" else "sparse"
+    physics = robot.spec.physics.model_copy(update={"jacobian": other})
+    forced = build(robot.spec.model_copy(update={"physics": physics}))
+    assert forced.model.opt.jacobian == codes[other]
+    assert build_scene(forced).opt.jacobian == codes[other]
