@@ -26,6 +26,7 @@ import torch
 # stable-baselines3 runs with torch's own default (a process to itself would have it); memo's
 # trainer sets its threads itself (PPOConfig.collect_threads / update_threads).
 TORCH_DEFAULT_THREADS = torch.get_num_threads()
+SPLITS: dict[str, list[tuple[float, float]]] = {}  # memo policy kind -> (collect s, update s)
 
 
 def timed(fn: Callable[[], object]) -> Callable[[], float]:
@@ -69,7 +70,13 @@ def memo(robot, task, kind, num_envs, num_steps, minibatches, rounds) -> Callabl
     )
     torch.manual_seed(0)
     trainer = PPO(env, build_policy(policy_config(kind, env, NetConfig())), cfg)
-    return timed(trainer.iterate)
+
+    def run() -> float:
+        row = trainer.iterate()
+        SPLITS.setdefault(kind, []).append((row["collect_s"], row["update_s"]))
+        return row["collect_s"] + row["update_s"]
+
+    return run
 
 
 def sb3(robot, task, num_envs, num_steps, minibatch) -> Callable[[], float]:
@@ -145,10 +152,10 @@ def main() -> None:
         for name in names[r % len(names) :] + names[: r % len(names)]:
             rates[name].append(a.num_envs * a.num_steps / runs[name]())
         print(f"round {r + 1}/{a.rounds}: " + ", ".join(f"{n} {rates[n][-1]:.0f}" for n in names), flush=True)
-    report(rates)
+    report(rates, a.num_envs * a.num_steps)
 
 
-def report(rates: dict[str, list[float]]) -> None:
+def report(rates: dict[str, list[float]], steps_per_round: int) -> None:
     ceil = np.array(rates["ceiling (no policy)"])
     sb3_rates = np.array(rates["sb3 PPO mlp"]) if "sb3 PPO mlp" in rates else None
     print(f"\n{'':22s} {'steps/s':>9s} {'/ceiling':>9s} {'/sb3':>6s}   (medians over rounds; /sb3 range)")
@@ -159,6 +166,11 @@ def report(rates: dict[str, list[float]]) -> None:
             f"{name:22s} {np.median(r):9.0f} {np.median(r / ceil):9.2f} {np.median(vs_sb3):6.2f}"
             f"   ({vs_sb3.min():.2f}-{vs_sb3.max():.2f})"
         )
+    ms = 1000 * steps_per_round / np.median(ceil)
+    print(f"\nper iteration (medians, ms): physics + env alone (the ceiling) {ms:.0f}")
+    for kind, splits in SPLITS.items():
+        collect, update = np.median(np.array(splits[1:]), axis=0) * 1000  # [0] is the warm-up
+        print(f"  memo {kind}: collect {collect:.0f}, update {update:.0f}")
 
 
 if __name__ == "__main__":

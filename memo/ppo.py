@@ -5,10 +5,11 @@ One iteration = `collect` (num_steps x num_envs transitions, one torch thread, n
 Observations are normalised with running statistics frozen during a rollout and refreshed after
 it, so the policy sees in the update exactly what it saw when acting.
 
-Where the time goes (docs/MEMO.md, "Speed"): the env step dominates collection, so the loop does
-per step only what the next action needs (normalise into a preallocated buffer, actor forward,
-sample with noise drawn for the whole rollout up front); values and log-probs are computed for
-the whole rollout in one batched call afterwards (the same function of the same inputs).
+Where the time goes (docs/SPEED.md, "Training"): the env step dominates collection, so the loop
+does per step only what the next action needs (normalise, actor forward, sample with noise drawn
+for the whole rollout up front), in few calls; reward scaling, truncation bootstraps, episode
+sums, values, log-probs and GAE are computed for the whole rollout after its last step (the same
+functions of the same inputs). The update steps Adam on all parameters as one flat tensor.
 """
 
 from __future__ import annotations
@@ -300,6 +301,24 @@ class FlatParameters:
             p.grad = self.grad[offset : offset + k].view_as(p)
             offset += k
 
+    def check(self, params: list[nn.Parameter]) -> None:
+        """Raise if something replaced a parameter's .data or .grad (a `zero_grad()` with its
+        default set_to_none, a `.to()`): Adam would then silently stop updating it."""
+        offset = 0
+        for i, (p, k) in enumerate(zip(params, self.sizes, strict=True)):
+            at = offset * self.data.element_size()
+            if (
+                p.data_ptr() != self.data.data_ptr() + at
+                or p.grad is None
+                or (p.grad.data_ptr() != self.grad.data_ptr() + at)
+            ):
+                raise RuntimeError(
+                    f"parameter {i} {tuple(p.shape)} is no longer a view of PPO's flat parameters "
+                    "(was .grad set to None, e.g. by zero_grad(), or .data replaced?); "
+                    "zero the gradients with trainer.flat.grad.zero_() instead"
+                )
+            offset += k
+
     def clip_grad_norm(self, max_norm: float) -> torch.Tensor:
         """torch.nn.utils.clip_grad_norm_ on the flat gradient (same coefficient, 2 ops)."""
         norm = torch.linalg.vector_norm(self.grad)
@@ -548,6 +567,7 @@ class PPO:
             self.opt.param_groups[0]["lr"] = cfg.lr * max(frac, 0.0)
         flat = {k: v.reshape(cfg.batch_size, *v.shape[2:]) for k, v in rollout.items()}
         mb_size = cfg.batch_size // cfg.minibatches
+        self.flat.check(self.params)
         torch.set_num_threads(cfg.update_threads)
         stats: list[torch.Tensor] = []
         with flush_denormals():

@@ -234,3 +234,11 @@ def test_flat_parameters_train_like_per_tensor_adam_and_load_its_state():
     # the parameters are views of the flat tensor: one write reaches them all
     flat.data.zero_()
     assert all(not p.detach().any() for p in flat_policy.parameters())
+
+
+def test_an_update_refuses_parameters_cut_off_from_the_flat_tensor():
+    tr = _trainer(7)
+    tr.iterate()
+    tr.policy.zero_grad()  # set_to_none: the gradients would no longer reach Adam
+    with pytest.raises(RuntimeError, match="zero_grad"):
+        tr.iterate()
