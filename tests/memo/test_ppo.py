@@ -217,17 +217,15 @@ def test_flat_parameters_train_like_per_tensor_adam_and_load_its_state():
     flat = FlatParameters(list(flat_policy.parameters()))
     flat_opt = torch.optim.Adam([flat.data], lr=1e-2, eps=1e-5)
     flat_opt.load_state_dict(flat.optimizer_state(opt.state_dict()))  # a per-parameter state
-    for policy, step in ((plain, opt), (flat_policy, flat_opt)):
-        if policy is plain:
-            step.zero_grad()
-        else:
-            flat.grad.zero_()
-        _loss(policy, x).backward()
-        if policy is plain:
-            norm = torch.nn.utils.clip_grad_norm_(list(plain.parameters()), 0.5)
-        else:
-            assert torch.allclose(flat.clip_grad_norm(0.5), norm)
-        step.step()
+    # one more step each way, from the same parameters and Adam state
+    opt.zero_grad()
+    _loss(plain, x).backward()
+    norm = torch.nn.utils.clip_grad_norm_(list(plain.parameters()), 0.5)
+    opt.step()
+    flat.grad.zero_()
+    _loss(flat_policy, x).backward()
+    assert torch.allclose(flat.clip_grad_norm(0.5), norm)
+    flat_opt.step()
     for p, q in zip(plain.parameters(), flat_policy.parameters(), strict=True):
         assert torch.allclose(p, q, atol=1e-6)
         assert q.grad is not None and q.grad.data_ptr() != p.grad.data_ptr()
