@@ -6,6 +6,7 @@ from pathlib import Path
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 
 from memo.errors import RunError
 
@@ -14,7 +15,9 @@ console = Console(stderr=True)
 
 
 def _fail(err: Exception) -> None:
-    console.print(f"[red]error:[/red] {err}")
+    # soft_wrap: no line breaks inside the message, whose paths must stay copyable (and greppable:
+    # a hard wrap at the terminal width split "already holds a run" under a long tmp path).
+    console.print(f"[red]error:[/red] {escape(str(err))}", soft_wrap=True, highlight=False)
     raise typer.Exit(1)
 
 
