@@ -120,17 +120,24 @@ def run_ppo(
     """
     cfg = trainer.cfg
     metrics = Metrics(run, resume_from_update=trainer.update_idx if resume else None)
-    milestone_every = max(1, cfg.num_updates // 10)
     row: dict = {}
     try:
         with Progress(label, total=cfg.total_steps, done=trainer.global_step, enabled=show_progress) as bar:
             while trainer.update_idx < cfg.num_updates:
-                row = trainer.iterate()
-                metrics.log(row)
-                run.save_checkpoint(state_fn(), milestone=trainer.update_idx % milestone_every == 0)
+                row = one_update(run, trainer, metrics, state_fn)
                 bar.update(trainer.global_step, row)
     finally:
         metrics.close()
+    return row
+
+
+def one_update(run: RunDir, trainer: PPO, metrics: Metrics, state_fn) -> dict:
+    """One pass of `run_ppo`'s loop (what benchmarks/train_speed.py times): collect + update,
+    the metrics row (CSV + TensorBoard), latest.pt, and a milestone every 10% of the run."""
+    row = trainer.iterate()
+    metrics.log(row)
+    milestone_every = max(1, trainer.cfg.num_updates // 10)
+    run.save_checkpoint(state_fn(), milestone=trainer.update_idx % milestone_every == 0)
     return row
 
 
