@@ -14,7 +14,9 @@ For each robot and N, all measured in this run on the same scene model and frame
            contacts, and another cost, than one standing; N copies driven by one control row
            are N identical, cheaper sims, which this benchmark's first version timed.);
   batched  `make_env(..., num_envs=N).step(random actions)`: physics + obs + reward + resets;
-  gym      `gymnasium.make("morphogen/...-v0")` single env, with Gymnasium's default wrappers.
+  gym      `gymnasium.make("morphogen/...-v0")` single env, with Gymnasium's default wrappers, on
+           its own physics threads (the count is read from the env and printed: 1, as the
+           Gymnasium env makes its 1-env BatchedEnv with nthread=1).
 Rates are env control steps per second (one control step = frame_skip physics steps), medians;
 batch/ceil is the median of per-pair ratios. The cores are shared: read ratios, not rates.
 """
@@ -142,6 +144,15 @@ def batched(env, actions: np.ndarray, seconds: float) -> float:
     return _timed(run, env.num_envs, seconds)
 
 
+def gym_threads(path: Path, task: str, env_id: str) -> int:
+    """Physics threads of the Gymnasium single env (those of the BatchedEnv it wraps)."""
+    env = gym.make(env_id, robot=str(path), task=task)
+    try:
+        return env.unwrapped.env.nthread
+    finally:
+        env.close()
+
+
 def gym_single(path: Path, task: str, env_id: str, seconds: float) -> float:
     env = gym.make(env_id, robot=str(path), task=task)
     env.reset(seed=0)
@@ -163,9 +174,18 @@ def main() -> None:
     parser.add_argument("--envs", type=int, nargs="+", default=[8, 16, 32])
     args = parser.parse_args()
     med = lambda f: statistics.median(f() for _ in range(args.repeats))  # noqa: E731
+    threads = {
+        name: gym_threads(ROOT / "robots" / f"{name}.yaml", task, env_id) for name, task, env_id in CASES
+    }
+    gym_col = "/".join(map(str, sorted(set(threads.values()))))
+    print(
+        f"ceiling: bare mj_step on 2 Python threads; batched: make_env's default physics threads "
+        f"(min(2, N)); gym = Gymnasium single env ({gym_col} physics thread"
+        f"{'' if gym_col == '1' else 's'}, read from the env)"
+    )
     print(
         f"{'robot':<13} {'N':>3} {'ceiling/s':>10} {'batched/s':>10} {'batch/ceil':>10} "
-        f"{'gym/s':>8} {'batch/gym':>9} {'gym/ceil':>8}"
+        f"{f'gym({gym_col}thr)/s':>13} {'batch/gym':>9} {'gym/ceil':>8}"
     )
     for name, task, env_id in CASES:
         path = ROOT / "robots" / f"{name}.yaml"
@@ -190,7 +210,7 @@ def main() -> None:
             b = statistics.median(p[1] for p in pairs)
             ratio = statistics.median(p[1] / p[0] for p in pairs)
             print(
-                f"{name:<13} {n:>3} {c:>10.0f} {b:>10.0f} {ratio:>10.2f} {gym_rate:>8.0f} "
+                f"{name:<13} {n:>3} {c:>10.0f} {b:>10.0f} {ratio:>10.2f} {gym_rate:>13.0f} "
                 f"{b / gym_rate:>9.1f} {gym_rate / c:>8.2f}",
                 flush=True,
             )
