@@ -16,12 +16,14 @@ H module hidden width; for one type: M its modules, S its joint slots):
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 
 import torch
 from torch import nn
 
 from memo.networks.config import PolicyConfig
-from memo.networks.mlp import mlp
+from memo.networks.mlp import FrozenMLP, mlp
+from memo.networks.module_stack import ModuleStack, ModuleStackSpec, stack_forward
 
 
 class SlotNets(nn.Module):
@@ -44,6 +46,11 @@ class SlotNets(nn.Module):
             self.biases.append(nn.Parameter(torch.zeros(n_slots, 1, b)))
 
 
+def _layer_params(net: SlotNets) -> list[nn.Parameter]:
+    """W_1, b_1, ..., W_n, b_n of one type's slot networks (ModuleStack's weight order)."""
+    return [p for w, b in zip(net.weights, net.biases, strict=True) for p in (w, b)]
+
+
 # Buffers that checkpoints written before the per-type forward (policy config format 1) hold.
 _FORMAT_1_BUFFERS = ("local_index", "joint_module", "joint_net")
 
@@ -51,6 +58,10 @@ _FORMAT_1_BUFFERS = ("local_index", "joint_module", "joint_net")
 class ModularPolicy(nn.Module):
     """Master MLP + shared per-type module MLPs + critic MLP. The master and the critic read the
     whole observation or its global part (cfg.master_input / cfg.critic_input)."""
+
+    # False (see reference_forward()): every forward in plain torch ops, bit for bit this
+    # project's computation before the fused module stack.
+    fused = True
 
     def __init__(self, cfg: PolicyConfig):
         super().__init__()
@@ -89,6 +100,13 @@ class ModularPolicy(nn.Module):
         order = torch.empty_like(grouped)
         order[grouped] = torch.arange(len(grouped))
         self.register_buffer("_joint_order", order, persistent=False)
+        self.stack = ModuleStackSpec(
+            n_modules=n_mod,
+            module_ids=[torch.as_tensor(g.module_ids) for g in groups],
+            local_columns=[torch.as_tensor(g.local_columns) for g in groups],
+            grouped_joints=grouped,
+            n_layers=len(sizes) - 1,
+        )
         self.critic = mlp([critic_in, d, d, 1], out_gain=1.0)
         self.log_std = nn.Parameter(torch.full((cfg.act_dim,), float(cfg.log_std_init)))
 
@@ -105,7 +123,17 @@ class ModularPolicy(nn.Module):
         return self.master(x).view(-1, self.n_modules, self.master_dim)
 
     def modules_output(self, obs: torch.Tensor, chunks: torch.Tensor) -> torch.Tensor:
-        """obs [B, obs_dim], chunks [B, L, D] -> action mean [B, J]."""
+        """obs [B, obs_dim], chunks [B, L, D] -> action mean [B, J] (memo.networks.module_stack:
+        one autograd node; modules_output_reference computes the same in plain torch ops)."""
+        if not ModularPolicy.fused or obs.requires_grad:  # the stack gives no d/d obs
+            return self.modules_output_reference(obs, chunks)
+        return ModuleStack.apply(chunks, obs, self.stack, *self._stack_weights())
+
+    def _stack_weights(self) -> list[nn.Parameter]:
+        return [p for t in self.types for p in _layer_params(self.modules_by_type[t])]
+
+    def modules_output_reference(self, obs: torch.Tensor, chunks: torch.Tensor) -> torch.Tensor:
+        """modules_output in plain torch ops, differentiated by autograd: the definition."""
         B, D = obs.shape[0], self.master_dim
         means = []
         for i, t in enumerate(self.types):
@@ -119,7 +147,9 @@ class ModularPolicy(nn.Module):
             x = torch.addmm(b0.reshape(S * H), c, w_chunk).view(B * M, S, H).transpose(0, 1)
             # local part: [S, B*M, Q] @ [S, Q, H], added to the chunk part
             local = obs[:, getattr(self, f"_local_{i}")].view(B * M, S, -1).transpose(0, 1)
-            x = torch.tanh(torch.baddbmm(x, local, w0[:, D:]))  # [S, B*M, H]
+            x = torch.baddbmm(x, local, w0[:, D:])  # [S, B*M, H]
+            if len(net.weights) > 1:  # a hidden layer (a one-layer module is linear)
+                x = torch.tanh(x)
             for layer in range(1, len(net.weights)):
                 x = torch.baddbmm(net.biases[layer], x, net.weights[layer])  # [S, B*M, out]
                 if layer < len(net.weights) - 1:
@@ -152,10 +182,23 @@ class ModularPolicy(nn.Module):
         return self.critic(x).squeeze(-1)
 
     def rollout_actor(self, rows: int):
-        """The actor for the rollout's per-step forwards: obs [rows, obs_dim] -> mean (into out)."""
+        """The actor as it is now, for the rollout's per-step forwards: obs [rows, obs_dim] ->
+        mean (into out). The master runs as a FrozenMLP (as the MLP policy's actor does) and the
+        module stack without autograd: the values of action_mean to float rounding."""
+        if not ModularPolicy.fused:
+
+            def reference_actor(obs: torch.Tensor, out: torch.Tensor | None = None) -> torch.Tensor:
+                mean = self.action_mean(obs)
+                return mean if out is None else out.copy_(mean)
+
+            return reference_actor
+        master = FrozenMLP(self.master, rows)
+        weights = tuple(p.detach() for p in self._stack_weights())
+        cols, shape = self._master_cols, (rows, self.n_modules, self.master_dim)
 
         def actor(obs: torch.Tensor, out: torch.Tensor | None = None) -> torch.Tensor:
-            mean = self.action_mean(obs)
+            chunks = master(obs if cols is None else obs[:, cols]).view(shape)
+            mean = stack_forward(chunks, obs, self.stack, weights)[0]
             return mean if out is None else out.copy_(mean)
 
         return actor
@@ -163,3 +206,16 @@ class ModularPolicy(nn.Module):
     def module_parameters(self, type_name: str) -> list[nn.Parameter]:
         """Every tensor of one type's networks: shared by all its instances."""
         return list(self.modules_by_type[type_name].parameters())
+
+
+@contextmanager
+def reference_forward():
+    """Within it, every ModularPolicy computes in plain torch ops (modules_output_reference,
+    action_mean in the rollout): the computation before the fused module stack, bit for bit.
+    The replays of recorded runs use it; benchmarks/train_speed.py times both."""
+    before = ModularPolicy.fused
+    ModularPolicy.fused = False
+    try:
+        yield
+    finally:
+        ModularPolicy.fused = before
