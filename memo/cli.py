@@ -110,7 +110,7 @@ QUIET = typer.Option(False, "--quiet", help="no progress bar")
 def train(
     robot: Path = typer.Argument(..., help="robot YAML"),
     task: str = typer.Option("locomotion-frozen"),
-    policy: str = typer.Option("mlp", help="mlp | modular"),
+    policy: str = typer.Option("mlp", help="mlp | modular | nervenet | metamorph (docs/BASELINES.md)"),
     steps: int = STEPS,
     out: Path = typer.Option(..., help="run directory"),
     num_envs: int = NUM_ENVS,
@@ -134,8 +134,10 @@ def train(
     import torch
 
     from memo import train as lib
+    from memo.networks import KINDS
 
     try:
+        _check_choice("--policy", policy, KINDS)
         torch.manual_seed(seed)  # network initialisation
         run = lib.train(
             robot,

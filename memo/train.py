@@ -1,5 +1,6 @@
-"""`memo train`: PPO of an MLP or modular policy on one robot, from scratch, into a run
-directory (the expert, and the RL (MLP) / RL (Modular) baselines)."""
+"""`memo train`: PPO of an MLP, modular or graph policy on one robot, from scratch, into a run
+directory (the expert, the RL (MLP) / RL (Modular) baselines, and the NerveNet / MetaMorph
+baselines' source training: docs/BASELINES.md)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ from pathlib import Path
 
 from memo.envs import load_robot, make_env, new_env_options, robot_family
 from memo.errors import RunError
-from memo.networks import NetConfig, build_policy, policy_config
+from memo.networks import KINDS, NetConfig, build_policy, policy_config
 from memo.ppo import PPO, PPOConfig
 from memo.runs import RunDir, RunSpec, check_same_robot, checkpoint_state, run_ppo, start_or_resume
 
@@ -25,8 +26,8 @@ def train(
     show_progress: bool = True,
 ) -> RunDir:
     """PPO from scratch. Returns the run."""
-    if policy not in ("mlp", "modular"):
-        raise RunError(f"unknown policy {policy!r}; expected mlp or modular")
+    if policy not in KINDS:
+        raise RunError(f"unknown policy {policy!r}; expected one of {', '.join(KINDS)}")
     robot = load_robot(robot_path)
     run = RunDir.open(out, resume)
     if resume:

@@ -7,6 +7,13 @@ default the log-std is a new parameter initialised to -1.0 and learned, and the 
 normaliser starts fresh over every dimension. The earlier choices stay available
 (`TransferConfig`): a fixed log-std, and local statistics pooled from the source per
 (type, slot) and frozen with the modules.
+
+The baselines that read the body graph (NerveNet, MetaMorph: docs/BASELINES.md) transfer
+through the same function: the new robot gets a policy of the pretrained run's kind and sizes,
+and `load_groups` copies every weight group the two share by name (each node / token type's
+networks and the networks all nodes share), frozen unless fine-tuned; what the new robot has
+and the source has not (a new type with --train-missing, positions beyond the source's) and the
+critic start fresh.
 """
 
 from __future__ import annotations
@@ -18,7 +25,7 @@ import torch
 
 from memo.envs import load_robot, make_env, robot_family
 from memo.errors import RunError
-from memo.networks import NetConfig, PolicyConfig, build_policy, policy_config
+from memo.networks import GRAPH_KINDS, NetConfig, PolicyConfig, build_policy, policy_config
 from memo.normalize import RunningNorm
 from memo.ppo import PPO, PPOConfig
 from memo.runs import (
@@ -100,6 +107,55 @@ def load_modules(policy, src_state: dict, types: list[str], freeze: bool) -> Non
             p.requires_grad_(not freeze)
 
 
+def _matching(patterns: tuple[str, ...], state: dict) -> list[str]:
+    """Keys of `state` named by `patterns` (a pattern ending in "." names every key under it)."""
+    return [k for k in state if any(k.startswith(p) if p.endswith(".") else k == p for p in patterns)]
+
+
+def load_groups(
+    policy, src_state: dict, src: PolicyConfig, dst: PolicyConfig, train_missing: bool, freeze: bool
+) -> tuple[list[str], list[str], list[str]]:
+    """Copy a graph policy's shared weights from a pretrained state dict of the same kind.
+
+    The policy names its weight groups (`transfer_groups()`: per node / token type, and shared
+    by every node); a type group is loaded when the source has it, every shared group always
+    (shapes checked, RunError on a mismatch), and `load_partial` copies what is loaded in part
+    (MetaMorph's position embeddings of the positions both robots have). Loaded parameters
+    are frozen if `freeze`. Returns (types loaded, types trained from scratch, partial loads).
+    """
+    for t, slots in dst.partition.types.items():
+        if t in src.partition.types and src.partition.types[t] != slots:
+            raise RunError(
+                f"module type {t!r}: pretrained joint slots {list(src.partition.types[t])} != new {list(slots)}"
+            )
+    typed, shared = policy.transfer_groups()
+    own = policy.state_dict()
+    load = [t for t, pats in typed.items() if _matching(pats, src_state)]
+    missing = [t for t in typed if t not in load]
+    if missing and not train_missing:
+        raise RunError(
+            f"the pretrained run has no node type(s) {missing}; pass --train-missing to train them from scratch"
+        )
+    sub = {}
+    for name, pats in [*((t, typed[t]) for t in load), *shared.items()]:
+        for k in _matching(pats, own):
+            if k not in src_state:
+                raise RunError(f"the pretrained {src.kind} policy has no weight {k!r} (group {name!r})")
+            if src_state[k].shape != own[k].shape:
+                raise RunError(
+                    f"weight {k!r} (group {name!r}): pretrained shape {tuple(src_state[k].shape)} "
+                    f"!= new {tuple(own[k].shape)}: the two policies' sizes or observations differ"
+                )
+            sub[k] = src_state[k]
+    result = policy.load_state_dict(sub, strict=False)
+    assert not result.unexpected_keys, result.unexpected_keys
+    partial = policy.load_partial(src_state)
+    for k, p in policy.named_parameters():
+        if k in sub:
+            p.requires_grad_(not freeze)
+    return load, missing, partial
+
+
 def transfer_normalizer(
     src_norm: RunningNorm, src: PolicyConfig, dst: PolicyConfig, types: list[str], mode: str, freeze: bool
 ) -> RunningNorm:
@@ -139,10 +195,12 @@ def transfer(
     robot = load_robot(robot_path)
     src = load_run_checkpoint(from_run)  # the modules' weights are copied, no network built
     src_cfg, src_ckpt = src.policy_config, src.checkpoint
-    if src_cfg.kind != "modular":
+    kind = src_cfg.kind
+    if kind not in ("modular", *GRAPH_KINDS):
         raise RunError(
-            f"{from_run} holds an {src_cfg.kind} policy; transfer needs modules "
-            "(a `memo imitate` run or `memo train --policy modular`)"
+            f"{from_run} holds an {kind} policy; transfer needs modules "
+            "(a `memo imitate` run or `memo train --policy modular`) or a graph policy "
+            "(`memo train --policy nervenet|metamorph`)"
         )
     run = RunDir.open(out, resume)
     if resume:
@@ -165,7 +223,7 @@ def transfer(
             robot.name,
             robot_family(robot),
             task,
-            "modular",
+            kind,
             seed,
             ppo,
             net,
@@ -173,15 +231,25 @@ def transfer(
             {"from": str(from_run), **cfg.to_dict()},
         )
     env = make_env(robot, spec.task, spec.ppo.num_envs, spec.seed, spec.env_options)
-    pcfg = policy_config("modular", env, spec.net)
-    load, missing = shared_types(src_cfg, pcfg, cfg.train_missing)
-    spec.extra.update(loaded_types=load, trained_types=missing)
-    policy = build_policy(pcfg)
-    load_modules(policy, src_ckpt["policy"], load, freeze=not cfg.fine_tune)
+    pcfg = policy_config(kind, env, spec.net)
+    if kind == "modular":
+        load, missing = shared_types(src_cfg, pcfg, cfg.train_missing)
+        spec.extra.update(loaded_types=load, trained_types=missing)
+        policy = build_policy(pcfg)
+        load_modules(policy, src_ckpt["policy"], load, freeze=not cfg.fine_tune)
+        norm_types = load
+    else:  # the source's sizes (extra["nervenet"] / ["metamorph"]), the new robot's graph
+        pcfg.extra.update({k: v for k, v in src_cfg.extra.items() if k != "graph"})
+        policy = build_policy(pcfg)
+        load, missing, partial = load_groups(
+            policy, src_ckpt["policy"], src_cfg, pcfg, cfg.train_missing, freeze=not cfg.fine_tune
+        )
+        spec.extra.update(loaded_types=load, trained_types=missing, partially_loaded=partial)
+        norm_types = [t for t in pcfg.partition.types if t in src_cfg.partition.types]
     with torch.no_grad():
         policy.log_std.fill_(spec.net.log_std_init)
     policy.log_std.requires_grad_(cfg.log_std_mode == "learned")
-    norm = transfer_normalizer(src.norm, src_cfg, pcfg, load, cfg.normalizer, freeze=not cfg.fine_tune)
+    norm = transfer_normalizer(src.norm, src_cfg, pcfg, norm_types, cfg.normalizer, freeze=not cfg.fine_tune)
     trainer = PPO(env, policy, spec.ppo, seed=spec.seed, norm=norm)
     start_or_resume(run, trainer, spec, pcfg, robot, resume)
     run_ppo(

@@ -15,7 +15,7 @@ import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from memo.experiments.spec import Budget, ExperimentSpec
+from memo.experiments.spec import PPO_PRETRAINED, Budget, ExperimentSpec
 
 IMITATION_ABLATION = {"memo": "none", "memo-no-noise": "no-noise", "memo-l1": "l1"}
 
@@ -122,10 +122,15 @@ class _Planner:
                 ]
                 name = f"pretrain/seed{seed}/{method}"
                 source_of[method] = self.add(name, args, (expert,), method=method, seed=seed, variant=variant)
-            elif method == "rl-modular":
+            elif method in PPO_PRETRAINED:  # rl-modular and the graph baselines
+                kind = PPO_PRETRAINED[method][0]
                 ppo = _ppo_args(b, b.expert_steps, b.rollout_steps, b.minibatches, settings, "pretrain")
-                args = ["train", train_robot, "--policy", "modular", *ppo, *common, *_policy_args(settings)]
-                name = f"pretrain/seed{seed}/rl-modular"
+                args = ["train", train_robot, "--policy", kind, *ppo, *common]
+                if kind == "modular":  # the graph policies have no master (their critic: as modular's)
+                    args += _policy_args(settings)
+                else:
+                    args += ["--critic-input", settings["critic_input"]]
+                name = f"pretrain/seed{seed}/{method}"
                 source_of[method] = self.add(name, args, method=method, seed=seed, variant=variant)
         return source_of
 
@@ -153,6 +158,8 @@ class _Planner:
                 else:
                     src = str(self.root / source_of[method])
                     args = ["transfer", "--from", src, "--to", robot_path, *common, *_transfer_args(settings)]
+                    if PPO_PRETRAINED.get(method, ("", False))[1]:
+                        args.append("--fine-tune")
                     after = (source_of[method],)
                 name = f"{prefix}transfer/{robot_name}/{method}/seed{seed}"
                 self.add(name, args, after, method=method, seed=seed, robot=robot_name, variant=variant)

@@ -11,8 +11,17 @@ from memo.errors import RunError
 from morphogen.errors import SpecError
 from morphogen.spec.safe_yaml import read_yaml
 
-Method = Literal["memo", "memo-no-noise", "memo-l1", "rl-mlp", "rl-modular"]
-BASELINES: tuple[str, ...] = ("rl-mlp", "rl-modular")
+Method = Literal["memo", "memo-no-noise", "memo-l1", "rl-mlp", "rl-modular", "nervenet", "metamorph"]
+BASELINES: tuple[str, ...] = ("rl-mlp", "rl-modular", "nervenet", "metamorph")
+# Methods pretrained by PPO on the train robot (`memo train --policy <kind>`) and transferred
+# with `memo transfer`: method -> (policy kind, fine-tune the loaded weights on the target).
+# The graph baselines (docs/BASELINES.md) fine-tune everything they load: nothing of theirs is
+# new on the target but the critic, so a frozen transfer would train only the critic.
+PPO_PRETRAINED: dict[str, tuple[str, bool]] = {
+    "rl-modular": ("modular", False),
+    "nervenet": ("nervenet", True),
+    "metamorph": ("metamorph", True),
+}
 SCALES = ("smoke", "cpu", "paper")
 
 
@@ -155,6 +164,12 @@ def load_experiment(path: str | Path) -> ExperimentSpec:
         lines = [f"{path}: {'.'.join(map(str, e['loc']))}: {e['msg']}" for e in err.errors()]
         raise RunError("\n".join(lines)) from None
     for robot in (spec.train_robot, *spec.transfer_robots):
-        if not spec.robot_path(robot).is_file():
-            raise RunError(f"{path}: robot file {robot!r} not found (paths are relative to the spec file)")
+        where = spec.robot_path(robot)
+        if not (
+            where.is_file() or (where / "partition.json").is_file()
+        ):  # a YAML, or a `morphogen import` folder
+            raise RunError(
+                f"{path}: robot {robot!r} not found: neither a file nor a `morphogen import` folder "
+                "(paths are relative to the spec file)"
+            )
     return spec

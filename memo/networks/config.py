@@ -22,11 +22,17 @@ from morphogen.partition import Partition
 POLICY_CONFIG_FORMAT = 2
 INPUTS = ("full", "global")  # what the master / the critic read: the whole obs or its global part
 _FORMAT_1_DEFAULTS = {"master_input": "global", "critic_input": "global"}
+# Baselines that read the body graph (docs/BASELINES.md): like "modular" they carry the partition
+# and the observation structure, and in `extra["graph"]` the body graph's parents.
+GRAPH_KINDS = ("nervenet", "metamorph")
+KINDS = ("mlp", "modular", *GRAPH_KINDS)
 
 
 @dataclass
 class PolicyConfig:
-    """kind: "mlp" | "modular". Sizes that do not apply to a kind are ignored by it.
+    """kind: "mlp" | "modular" | "nervenet" | "metamorph". Sizes that do not apply to a kind are
+    ignored by it; the graph kinds' sizes are in extra["nervenet"] / extra["metamorph"] (their
+    defaults where absent) and their body graph in extra["graph"].
 
     master_input / critic_input (modular): "full" (the reference code: MLPBase on the whole
     observation) or "global" (the root / palm state only: this project's earlier choice)."""
@@ -48,8 +54,10 @@ class PolicyConfig:
         for name in ("master_input", "critic_input"):
             if getattr(self, name) not in INPUTS:
                 raise ValueError(f"{name} must be one of {INPUTS}, got {getattr(self, name)!r}")
-        if self.kind == "modular" and (self.partition is None or self.structure is None):
-            raise ValueError("a modular policy config needs the partition and the observation structure")
+        if self.kind in ("modular", *GRAPH_KINDS) and (self.partition is None or self.structure is None):
+            raise ValueError(f"a {self.kind} policy config needs the partition and the observation structure")
+        if self.kind in GRAPH_KINDS and "graph" not in self.extra:
+            raise ValueError(f"a {self.kind} policy config needs its body graph (extra['graph'])")
 
     def to_dict(self) -> dict[str, Any]:
         d = {f.name: getattr(self, f.name) for f in fields(self)}
@@ -102,8 +110,14 @@ class NetConfig:
 
 
 def policy_config(kind: str, env, net: NetConfig) -> PolicyConfig:
-    """The network for `env`'s robot: sizes from `net`, layout from its partition/obs structure."""
-    modular = kind == "modular"
+    """The network for `env`'s robot: sizes from `net`, layout from its partition/obs structure
+    (and, for the graph kinds, the body graph from the compiled model)."""
+    modular = kind in ("modular", *GRAPH_KINDS)
+    extra: dict[str, Any] = {}
+    if kind in GRAPH_KINDS:
+        from memo.networks.graph import body_graph
+
+        extra["graph"] = body_graph(env.robot.partition, env.robot.model)
     return PolicyConfig(
         kind=kind,
         obs_dim=env.obs_dim,
@@ -116,22 +130,31 @@ def policy_config(kind: str, env, net: NetConfig) -> PolicyConfig:
         critic_input=net.critic_input,
         partition=env.robot.partition if modular else None,
         structure=env.observation_structure if modular else None,
+        extra=extra,
     )
 
 
 def build_policy(cfg: PolicyConfig) -> torch.nn.Module:
     """Config -> freshly initialised network (the factory every trainer goes through)."""
+    from memo.networks.graph import NerveNetPolicy
     from memo.networks.mlp import MLPPolicy
     from memo.networks.modular import ModularPolicy
+    from memo.networks.transformer import MetaMorphPolicy
 
-    if cfg.kind not in ("mlp", "modular"):
-        raise ValueError(f"unknown policy kind {cfg.kind!r}; expected 'mlp' or 'modular'")
+    classes = {
+        "mlp": MLPPolicy,
+        "modular": ModularPolicy,
+        "nervenet": NerveNetPolicy,
+        "metamorph": MetaMorphPolicy,
+    }
+    if cfg.kind not in classes:
+        raise ValueError(f"unknown policy kind {cfg.kind!r}; expected one of {', '.join(KINDS)}")
     # Orthogonal init (a QR) gives other bits on another thread count: initialise on one
     # thread so a seed means the same weights on any machine and after any earlier work.
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
-        return MLPPolicy(cfg) if cfg.kind == "mlp" else ModularPolicy(cfg)
+        return classes[cfg.kind](cfg)
     finally:
         torch.set_num_threads(threads)
 

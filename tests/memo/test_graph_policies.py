@@ -1,0 +1,221 @@
+"""The baselines that read the body graph (docs/BASELINES.md): NerveNet-Conv and the
+MetaMorph-style transformer. Each runs forward and backward on every shipped robot, equals
+itself after save/load, round-trips its config, trains by PPO through `memo train`, and its
+transfer loads every node type the two robots share (the rest, and the critic, start fresh)."""
+
+import io
+import json
+from pathlib import Path
+
+import pytest
+import torch
+from typer.testing import CliRunner
+
+import morphogen
+from memo.cli import app
+from memo.errors import RunError
+from memo.experiments.plan import plan
+from memo.experiments.spec import ExperimentSpec
+from memo.networks import GRAPH_KINDS, PolicyConfig, body_graph, build_policy, load_policy
+from memo.runs import RunDir
+from memo.transfer import load_groups
+from morphogen.envs.structure import ObservationStructure
+
+ROOT = Path(__file__).resolve().parents[2]
+ROBOTS = sorted((ROOT / "robots").glob("*.yaml"))
+TINY_SIZES = {
+    "nervenet": {"hidden": 16, "steps": 2},
+    "metamorph": {"dim": 16, "layers": 1, "feedforward": 32},
+}
+TINY = ["--num-envs", "2", "--num-steps", "32", "--minibatches", "2", "--epochs", "1", "--quiet"]
+_BUILT: dict = {}
+JACOBIAN_ROBOTS = ("centipede-4", "claw-thumb", "hexapod", "worm-6")  # one of each body plan
+
+
+def _cfg(kind: str, path, sizes: dict | None = None) -> PolicyConfig:
+    if path not in _BUILT:
+        _BUILT[path] = morphogen.build_file(path)
+    robot = _BUILT[path]
+    s = ObservationStructure.from_partition(robot.partition, 7, 14)
+    extra = {"graph": body_graph(robot.partition, robot.model), kind: sizes or TINY_SIZES[kind]}
+    return PolicyConfig(
+        kind=kind, obs_dim=s.size, act_dim=s.n_joints, partition=robot.partition, structure=s, extra=extra
+    )
+
+
+def test_body_graph_follows_the_mjcf_tree():
+    robot = morphogen.build_file(ROOT / "robots/centipede-6.yaml")
+    g, part = body_graph(robot.partition, robot.model), robot.partition
+    joints = part.joints
+    parent_name = {
+        j: (joints[p] if p >= 0 else "root") for j, p in zip(joints, g["joint_parent"], strict=True)
+    }
+    assert parent_name["seg0/left_leg/hip_yaw"] == "root"  # on the root segment
+    assert parent_name["seg0/left_leg/hip_pitch"] == "seg0/left_leg/hip_yaw"  # same body, earlier
+    assert parent_name["seg0/left_leg/knee"] == "seg0/left_leg/hip_pitch"  # the shin under the thigh
+    assert parent_name["seg1/yaw"] == "root"
+    assert parent_name["seg1/left_leg/hip_yaw"] == "seg1/pitch"
+    names = [m.name for m in part.modules]
+    module_parent = {
+        n: (names[p] if p >= 0 else "root") for n, p in zip(names, g["module_parent"], strict=True)
+    }
+    assert module_parent["seg1/left_leg"] == "seg1" and module_parent["seg2"] == "seg1"
+
+
+@pytest.mark.parametrize("kind", GRAPH_KINDS)
+def test_forward_backward_and_save_load_on_every_robot(kind):
+    for path in ROBOTS:
+        cfg = PolicyConfig.from_dict(json.loads(json.dumps(_cfg(kind, path).to_dict())))  # round trip
+        assert cfg.to_dict() == _cfg(kind, path).to_dict()
+        torch.manual_seed(0)
+        policy = build_policy(cfg)
+        obs = torch.randn(5, cfg.obs_dim)
+        mean, value = policy.action_mean(obs), policy.value(obs)
+        assert mean.shape == (5, cfg.act_dim) and value.shape == (5,)
+        (mean.square().sum() + value.sum() + policy.log_std.sum()).backward()
+        no_grad = [k for k, p in policy.named_parameters() if p.grad is None]
+        assert no_grad == [], (path.name, no_grad)
+        if path.stem not in JACOBIAN_ROBOTS:
+            continue
+        # each joint's mean depends on its own local observation
+        x = obs[:1].clone().requires_grad_(True)
+        jac = torch.autograd.functional.jacobian(lambda o, p=policy: p.action_mean(o)[0], x)[:, 0]  # [J, obs]
+        for j in range(cfg.act_dim):
+            assert jac[j, cfg.structure.joint_slice(j)].abs().sum() > 0, (path.name, j)
+    for path in ROBOTS:  # save / load
+        cfg = _cfg(kind, path)
+        torch.manual_seed(0)
+        policy = build_policy(cfg)
+        obs = torch.randn(5, cfg.obs_dim)
+        buf = io.BytesIO()
+        torch.save({"cfg": cfg.to_dict(), "policy": policy.state_dict()}, buf)
+        buf.seek(0)
+        saved = torch.load(buf, weights_only=False)
+        torch.manual_seed(1)
+        again = build_policy(PolicyConfig.from_dict(saved["cfg"]))
+        again.load_state_dict(saved["policy"])
+        with torch.no_grad():
+            assert torch.equal(again.action_mean(obs), policy.action_mean(obs))
+            assert torch.equal(again.value(obs), policy.value(obs))
+            out = torch.empty(5, cfg.act_dim)
+            policy.rollout_actor(5)(obs, out)
+            torch.testing.assert_close(out, policy.action_mean(obs))
+
+
+@pytest.mark.parametrize("kind", GRAPH_KINDS)
+def test_transfer_loads_every_shared_node_type(kind):
+    src_cfg, dst_cfg = (
+        _cfg(kind, ROOT / "robots/centipede-6.yaml"),
+        _cfg(kind, ROOT / "robots/centipede-12.yaml"),
+    )
+    torch.manual_seed(0)
+    src = build_policy(src_cfg)
+    torch.manual_seed(1)
+    dst = build_policy(dst_cfg)
+    before = {k: v.clone() for k, v in dst.state_dict().items()}
+    src_state = src.state_dict()
+    load, missing, partial = load_groups(dst, src_state, src_cfg, dst_cfg, train_missing=False, freeze=True)
+    typed, shared = dst.transfer_groups()
+    assert sorted(load) == sorted(typed) and missing == []  # the graph just grows: every type shared
+    if kind == "nervenet":
+        assert sorted(load) == [
+            "leg/hip_pitch",
+            "leg/hip_yaw",
+            "leg/knee",
+            "root",
+            "segment/pitch",
+            "segment/yaw",
+        ]
+    else:
+        assert sorted(load) == ["leg", "root", "segment"] and partial == [f"pos_embed[:{1 + 8}]"]
+    after = dst.state_dict()
+    loaded = [k for k in after if not k.startswith(("critic.", "log_std", "pos_embed"))]
+    for k in loaded:
+        assert torch.equal(after[k], src_state[k]), k
+    assert sum(not torch.equal(after[k], before[k]) for k in loaded) > len(loaded) // 2  # really copied
+    for k in after:
+        if k.startswith(("critic.", "log_std")):
+            assert torch.equal(after[k], before[k]), k  # fresh
+    if kind == "metamorph":
+        n = src_state["pos_embed"].shape[0]
+        assert torch.equal(after["pos_embed"][:n], src_state["pos_embed"])
+        assert torch.equal(after["pos_embed"][n:], before["pos_embed"][n:])
+    frozen = {k for k, p in dst.named_parameters() if not p.requires_grad}
+    assert frozen == set(loaded) & {k for k, _ in dst.named_parameters()}
+
+
+@pytest.mark.parametrize("kind", GRAPH_KINDS)
+def test_transfer_to_a_new_type_needs_train_missing(kind):
+    src_cfg, dst_cfg = _cfg(kind, ROOT / "robots/quadruped.yaml"), _cfg(kind, ROOT / "robots/hexapod.yaml")
+    src, dst = build_policy(src_cfg), build_policy(dst_cfg)
+    with pytest.raises(RunError, match="front_leg"):
+        load_groups(dst, src.state_dict(), src_cfg, dst_cfg, train_missing=False, freeze=False)
+    load, missing, _ = load_groups(dst, src.state_dict(), src_cfg, dst_cfg, train_missing=True, freeze=False)
+    assert all(t.startswith("front_leg") for t in missing) and missing
+    assert all(not t.startswith("front_leg") for t in load)
+    # other sizes: refused by name (memo transfer builds the new policy at the source's sizes)
+    narrower = _cfg(kind, ROOT / "robots/centipede-12.yaml", {**TINY_SIZES[kind], "hidden": 8, "dim": 8})
+    c6 = _cfg(kind, ROOT / "robots/centipede-6.yaml")
+    with pytest.raises(RunError, match="shape"):
+        load_groups(build_policy(narrower), build_policy(c6).state_dict(), c6, narrower, False, False)
+
+
+def _cli(*args):
+    r = CliRunner().invoke(app, [str(a) for a in args])
+    assert r.exit_code == 0, r.output
+    return r
+
+
+@pytest.mark.parametrize("kind", GRAPH_KINDS)
+def test_ppo_trains_and_transfers_through_memo(kind, tmp_path):
+    """memo train --policy KIND on centipede-4, then memo transfer --fine-tune to centipede-6."""
+    src = tmp_path / "src"
+    _cli("train", ROOT / "robots/centipede-4.yaml", "--policy", kind, "--steps", 128, "--out", src, *TINY)
+    rows = (src / "metrics.csv").read_text().splitlines()
+    assert len(rows) == 3  # header + 2 updates
+    policy, ckpt = load_policy(src / "checkpoints/latest.pt")
+    assert policy.cfg.kind == kind and type(policy).__name__ == type(build_policy(policy.cfg)).__name__
+    obs = torch.randn(3, policy.cfg.obs_dim)
+    again, _ = load_policy(src / "checkpoints/latest.pt")
+    with torch.no_grad():
+        assert torch.equal(policy.action_mean(obs), again.action_mean(obs))
+    dst = tmp_path / "dst"
+    _cli(
+        "transfer",
+        "--from",
+        src,
+        "--to",
+        ROOT / "robots/centipede-6.yaml",
+        "--steps",
+        64,
+        "--out",
+        dst,
+        "--fine-tune",
+        *TINY,
+    )
+    extra = RunDir.existing(dst).read_config()["extra"]
+    transferred, _ = load_policy(dst / "checkpoints/latest.pt")
+    assert transferred.cfg.kind == kind and sorted(extra["loaded_types"]) == sorted(
+        transferred.transfer_groups()[0]
+    )
+    assert extra["trained_types"] == []
+
+
+def test_spec_methods_plan_ppo_pretraining_and_fine_tuned_transfer(tmp_path):
+    spec = ExperimentSpec.model_validate(
+        {
+            "name": "t",
+            "train_robot": str(ROOT / "robots/centipede-6.yaml"),
+            "transfer_robots": [str(ROOT / "robots/centipede-12.yaml")],
+            "task": "locomotion-frozen",
+            "methods": ["nervenet", "metamorph"],
+            "seeds": [0],
+            "scales": {"smoke": {"expert_steps": 64, "imitation_iterations": 1, "transfer_steps": 64}},
+        }
+    )
+    jobs = {j.name: j for j in plan(spec, "smoke", tmp_path)}
+    for kind in GRAPH_KINDS:
+        pre = jobs[f"pretrain/seed0/{kind}"]
+        assert pre.args[0] == "train" and pre.args[pre.args.index("--policy") + 1] == kind
+        tr = jobs[f"transfer/centipede-12/{kind}/seed0"]
+        assert tr.args[0] == "transfer" and "--fine-tune" in tr.args and tr.after == (pre.name,)
