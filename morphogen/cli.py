@@ -183,6 +183,8 @@ def view(
 class Forward(str, Enum):
     x = "x"
     y = "y"
+    minus_x = "-x"
+    minus_y = "-y"
 
 
 @app.command("import")
@@ -200,7 +202,9 @@ def import_cmd(
         False, "--explain", help="Print the tree, the modules and why modules share a type or not"
     ),
     forward: Forward = typer.Option(
-        Forward.x, "--forward", help="The robot's forward axis in its root body frame (y: turned onto x)"
+        Forward.x,
+        "--forward",
+        help="The robot's forward axis in its root body frame (y, -y, -x: turned onto x)",
     ),
 ) -> None:
     """Import an MJCF or URDF robot, partitioned into typed modules automatically (see docs/IMPORT.md)."""

@@ -165,11 +165,25 @@ def load_experiment(path: str | Path) -> ExperimentSpec:
         raise RunError("\n".join(lines)) from None
     for robot in (spec.train_robot, *spec.transfer_robots):
         where = spec.robot_path(robot)
-        if not (
-            where.is_file() or (where / "partition.json").is_file()
-        ):  # a YAML, or a `morphogen import` folder
+        if not (where.is_file() or (where / "partition.json").is_file()):  # a YAML, or an import folder
             raise RunError(
                 f"{path}: robot {robot!r} not found: neither a file nor a `morphogen import` folder "
                 "(paths are relative to the spec file)"
             )
-    return spec
+    return _task_file_resolved(spec, path)
+
+
+def _task_file_resolved(spec: ExperimentSpec, path: Path) -> ExperimentSpec:
+    """A task given as a YAML file (not a built-in name) is relative to the spec file, like the
+    robots: the jobs get its absolute path, whatever their working directory."""
+    from morphogen.tasks.config import TASKS
+
+    if spec.task in TASKS:
+        return spec
+    task_file = spec.robot_path(spec.task)
+    if not task_file.is_file():
+        raise RunError(
+            f"{path}: task: {spec.task!r} is neither a built-in task ({', '.join(TASKS)}) nor a task "
+            "file (paths are relative to the spec file)"
+        )
+    return spec.model_copy(update={"task": str(task_file)})

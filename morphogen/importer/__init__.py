@@ -89,8 +89,8 @@ def import_robot(
     path: str | Path, partition_file: str | Path | None = None, forward: str = "x"
 ) -> ImportedRobot:
     """Read `path` (.xml MJCF or .urdf) and partition it: automatically, or as `partition_file`
-    (a partition.yaml) says. `forward`: the robot's forward axis in its root body frame ("y"
-    turns it onto x, the locomotion tasks' direction). Raises RobotImportError (a MorphogenError)."""
+    (a partition.yaml) says. `forward`: the robot's forward axis in its root body frame ("y",
+    "-y" or "-x" turns it onto x, the locomotion tasks' direction). Raises RobotImportError (a MorphogenError)."""
     shown = str(path)
     src = read_source(path, forward)
     model = src.mjspec.compile()

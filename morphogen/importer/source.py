@@ -55,8 +55,10 @@ def read_source(path: str | Path, forward: str = "x") -> Source:
     if not path.is_file():
         raise RobotImportError.single(shown, "", "no such file")
     fmt = "urdf" if path.suffix.lower() == ".urdf" else "mjcf"
-    if forward not in ("x", "y"):
-        raise RobotImportError.single(shown, "", f"--forward must be x or y, not {forward!r}")
+    if forward not in TURN_ONTO_X:
+        raise RobotImportError.single(
+            shown, "", f"--forward must be one of {', '.join(TURN_ONTO_X)}, not {forward!r}"
+        )
     try:
         mjspec = mujoco.MjSpec.from_file(str(path))
     except ValueError as err:
@@ -72,9 +74,12 @@ def read_source(path: str | Path, forward: str = "x") -> Source:
     _drop_unused_assets(mjspec, notes)
     _absolute_asset_paths(mjspec, path)
     root = _root_body(model, robot_top)
-    if forward == "y":
-        _turn_y_onto_x(mjspec.body(root))
-        notes.append(f"--forward y: the children of {root} turned -90 deg about z, so its x axis is forward")
+    if forward != "x":
+        _turn_onto_x(mjspec.body(root), TURN_ONTO_X[forward])
+        notes.append(
+            f"--forward {forward}: the children of {root} turned {TURN_ONTO_X[forward]:+.0f} deg about z, "
+            "so its x axis is forward"
+        )
     _give_ctrlranges(mjspec, model, actuated, notes)
     model = _compile(mjspec, shown)
     _add_home(mjspec, model, root, notes)
@@ -362,10 +367,15 @@ def _absolute_asset_paths(mjspec: mujoco.MjSpec, path: Path) -> None:
     mjspec.compiler.meshdir = mjspec.compiler.texturedir = ""
 
 
-def _turn_y_onto_x(root: mujoco.MjsBody) -> None:
-    """Keep the root body's frame and turn everything in it by -90 deg about z: the robot's
-    old +y (its forward) becomes the body's +x, and the robot faces world +x."""
-    quat = np.array([math.cos(-math.pi / 4), 0.0, 0.0, math.sin(-math.pi / 4)])
+# --forward AXIS -> the turn about z (degrees) that puts that axis of the root body onto +x
+TURN_ONTO_X = {"x": 0.0, "y": -90.0, "-y": 90.0, "-x": 180.0}
+
+
+def _turn_onto_x(root: mujoco.MjsBody, degrees: float) -> None:
+    """Keep the root body's frame and turn everything in it about z: the robot's forward axis
+    becomes the body's +x, and the robot faces world +x (its root joints turn with it)."""
+    half = math.radians(degrees) / 2
+    quat = np.array([math.cos(half), 0.0, 0.0, math.sin(half)])
     frame = root.add_frame(quat=quat)
     for e in [
         *root.geoms,

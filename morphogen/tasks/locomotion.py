@@ -6,6 +6,12 @@
     action_penalty    = -w_act * mean(action^2)
 
 Terminated when the root's up axis z component falls below `flip_threshold` (flipped).
+
+The root is free-floating (a free joint) or moves on joints of its own: slides, then at most
+one hinge, each about a fixed world axis (the planar roots of dm_control's swimmer, cheetah,
+walker: rootx/rooty slides and a rootz or rooty hinge). For those the global observation's
+velocities are the root joints' (the velocity of the hinge's anchor and the hinge's rate), in
+the root frame like a free root's.
 """
 
 from __future__ import annotations
@@ -32,9 +38,15 @@ class Locomotion:
         self.config = config
         self.root = model.body(robot.partition.root_body).id
         root_joint = model.body_jntadr[self.root]
-        if root_joint < 0 or model.jnt_type[root_joint] != mujoco.mjtJoint.mjJNT_FREE:
-            raise ValueError(f"locomotion needs a free-floating root; {robot.name}'s root is fixed")
+        if root_joint < 0:
+            raise ValueError(
+                f"locomotion needs a root that moves; {robot.name}'s root body "
+                f"{robot.partition.root_body!r} has no joint (give it a free joint, or slides and a hinge)"
+            )
         self.root_dof = int(model.jnt_dofadr[root_joint])
+        self.root_axes = (
+            None if model.jnt_type[root_joint] == mujoco.mjtJoint.mjJNT_FREE else root_axes(robot, model)
+        )
         self.control_dt = model.opt.timestep * config.frame_skip
 
     @staticmethod
@@ -52,7 +64,10 @@ class Locomotion:
 
     def global_obs(self, sim, out: np.ndarray) -> None:
         """out [N, 16]: root rotation (9, row-major), lin vel (3) and ang vel (3) in the root frame, z (1)."""
-        _global_obs(sim.xpos, sim.xmat, sim.qvel, self.root, self.root_dof, out)
+        if self.root_axes is None:
+            _global_obs(sim.xpos, sim.xmat, sim.qvel, self.root, self.root_dof, out)
+        else:
+            _global_obs_jointed(sim.xpos, sim.xmat, sim.qvel, self.root, *self.root_axes, out)
 
     def snapshot(self, sim) -> np.ndarray:
         """What the reward needs from before the step: root x, [N]."""
@@ -64,11 +79,53 @@ class Locomotion:
         c, n = self.config, len(before)
         terms, terminated = np.empty((4, n)), np.empty(n, dtype=np.bool_)
         weights = (c.forward_weight / self.control_dt, c.orientation_weight, c.action_weight)
-        _evaluate(
-            sim.xpos, sim.xmat, sim.qvel, self.root, self.root_dof, before, action, *weights,
-            c.flip_threshold, global_out, terms, terminated,
-        )  # fmt: skip
+        if self.root_axes is None:
+            _evaluate(
+                sim.xpos, sim.xmat, sim.qvel, self.root, self.root_dof, before, action, *weights,
+                c.flip_threshold, global_out, terms, terminated,
+            )  # fmt: skip
+        else:
+            _global_obs_jointed(sim.xpos, sim.xmat, sim.qvel, self.root, *self.root_axes, global_out)
+            _terms(
+                sim.xpos, sim.xmat, self.root, before, action, *weights, c.flip_threshold, terms, terminated
+            )
         return terms, terminated, None
+
+
+def root_axes(robot: BuiltRobot, model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A jointed root's (dofs [k], linear axes [k, 3], angular axes [k, 3]) in the world frame:
+    a slide's axis is linear, a hinge's angular. Refuses what a fixed-axis map cannot describe."""
+    root = model.body(robot.partition.root_body).id
+    first, count = model.body_jntadr[root], model.body_jntnum[root]
+    where = f"{robot.name}'s root body {robot.partition.root_body!r}"
+    if model.body_parentid[root] != 0:
+        raise ValueError(
+            f"locomotion: {where} is not a child of the world, so its joints do not move it in the world"
+        )
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    dofs, lin, ang, hinges = [], [], [], 0
+    slide, hinge = int(mujoco.mjtJoint.mjJNT_SLIDE), int(mujoco.mjtJoint.mjJNT_HINGE)
+    for j in range(first, first + count):
+        kind = int(model.jnt_type[j])
+        if kind not in (slide, hinge):
+            raise ValueError(
+                f"locomotion: {where} has a {mujoco.mjtJoint(kind).name} joint among others; "
+                "a root moves on one free joint, or on slides and at most one hinge"
+            )
+        if kind == slide and hinges:
+            raise ValueError(
+                f"locomotion: in {where} the slide {model.joint(j).name!r} comes after a hinge, "
+                "so its axis turns with it; put the slides first"
+            )
+        hinges += kind == hinge
+        if hinges > 1:
+            raise ValueError(f"locomotion: {where} has more than one hinge; one hinge (or a free joint) only")
+        axis = data.xaxis[j].copy()
+        dofs.append(model.jnt_dofadr[j])
+        lin.append(axis if kind == slide else np.zeros(3))
+        ang.append(axis if kind == hinge else np.zeros(3))
+    return np.array(dofs, dtype=np.int64), np.array(lin), np.array(ang)
 
 
 # Compiled (see morphogen/envs/kernels.py for why); i is the env, R the root's rotation.
@@ -84,6 +141,41 @@ def _global_obs(xpos, xmat, qvel, root, root_dof, out):
             out[i, 9 + a] = s
             out[i, 12 + a] = qvel[i, root_dof + 3 + a]  # angular velocity: already body frame
         out[i, 15] = xpos[i, root, 2]
+
+
+@njit(cache=True, nogil=True)
+def _global_obs_jointed(xpos, xmat, qvel, root, dofs, lin_axes, ang_axes, out):
+    """As _global_obs, for a root on slides and a hinge: world velocities sum axis * qvel,
+    then turn into the root frame (R^T v)."""
+    for i in range(out.shape[0]):
+        for k in range(9):
+            out[i, k] = xmat[i, root, k]
+        for a in range(3):
+            lin, ang = 0.0, 0.0
+            for k in range(3):
+                v, w = 0.0, 0.0
+                for d in range(dofs.shape[0]):
+                    v += lin_axes[d, k] * qvel[i, dofs[d]]
+                    w += ang_axes[d, k] * qvel[i, dofs[d]]
+                lin += xmat[i, root, 3 * k + a] * v
+                ang += xmat[i, root, 3 * k + a] * w
+            out[i, 9 + a] = lin
+            out[i, 12 + a] = ang
+        out[i, 15] = xpos[i, root, 2]
+
+
+@njit(cache=True, nogil=True)
+def _terms(xpos, xmat, root, before, action, w_velocity, w_orient, w_action, flip, terms, terminated):
+    n, m = action.shape
+    for i in range(n):
+        square = 0.0
+        for k in range(m):
+            square += action[i, k] * action[i, k]
+        terms[0, i] = w_velocity * (xpos[i, root, 0] - before[i])
+        terms[1, i] = w_orient * xmat[i, root, 0]  # root x-axis . world x
+        terms[2, i] = w_orient * xmat[i, root, 8]  # root z-axis . world z
+        terms[3, i] = -w_action * square / m
+        terminated[i] = xmat[i, root, 8] < flip
 
 
 @njit(cache=True, nogil=True)

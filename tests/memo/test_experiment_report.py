@@ -188,7 +188,8 @@ def test_unknown_scale_is_an_error():
 @pytest.mark.parametrize("path", sorted(EXPERIMENTS.glob("*.yaml")), ids=lambda p: p.stem)
 def test_every_shipped_spec_loads_and_plans_at_every_scale(path, tmp_path):
     spec = load_experiment(path)
-    assert spec.name == path.stem and spec.robot_path(spec.train_robot).is_file()
+    robot = spec.robot_path(spec.train_robot)
+    assert spec.name == path.stem and (robot.is_file() or (robot / "partition.json").is_file())
     for scale in ("smoke", "cpu", "paper"):
         jobs = plan(spec, scale, tmp_path)
         transfers = [j for j in jobs if j.robot]
@@ -357,3 +358,18 @@ def test_job_status_starts_over_a_checkpoint_resume_would_refuse(tmp_path):
     assert job_status(root, job) == "stillborn"
     _write_run(root, job, [1.0] * 3)
     assert job_status(root, job) == "done"
+
+
+def test_a_task_file_is_relative_to_the_spec_and_a_missing_one_is_named(tmp_path):
+    (tmp_path / "tasks").mkdir()
+    (tmp_path / "tasks" / "slow.yaml").write_text("extends: locomotion-flat\nframe_skip: 8\n")
+    text = (
+        f"name: t\ntrain_robot: {ROOT / 'robots/centipede-6.yaml'}\n"
+        f"transfer_robots: [{ROOT / 'robots/centipede-8.yaml'}]\ntask: tasks/slow.yaml\n"
+        "methods: [rl-mlp]\nseeds: [0]\nscales:\n  smoke: {expert_steps: 2048, imitation_iterations: 2, transfer_steps: 2048}\n"
+    )
+    (tmp_path / "spec.yaml").write_text(text)
+    assert load_experiment(tmp_path / "spec.yaml").task == str((tmp_path / "tasks" / "slow.yaml").resolve())
+    (tmp_path / "bad.yaml").write_text(text.replace("tasks/slow.yaml", "tasks/none.yaml"))
+    with pytest.raises(RunError, match=r"bad.yaml: task: 'tasks/none.yaml' is neither a built-in task"):
+        load_experiment(tmp_path / "bad.yaml")
