@@ -225,7 +225,9 @@ def import_cmd(
 
 @app.command()
 def gallery(
-    robots: list[Path] = typer.Argument(None, help="Robot YAML files (default: every robots/*.yaml)"),
+    robots: list[Path] = typer.Argument(
+        None, help="Robot YAML files or import folders (default: robots/*.yaml and robots/imported/*/)"
+    ),
     out_dir: Path = typer.Option(
         Path("docs/gallery"), "--out", "-o", help="Writes OUT/<name>.png, OUT/README.md"
     ),
@@ -239,8 +241,12 @@ def gallery(
         write_gallery_readme,
         write_thumbnail,
     )
+    from morphogen.importer import load_imported
 
-    paths = robots or sorted(Path("robots").glob("*.yaml"))
+    paths = robots or [
+        *sorted(Path("robots").glob("*.yaml")),
+        *sorted(p.parent for p in Path("robots/imported").glob("*/partition.json")),
+    ]
     if not paths:
         print("no robots given and no robots/*.yaml here", file=sys.stderr)
         raise typer.Exit(EXIT_INVALID)
@@ -253,7 +259,7 @@ def gallery(
     failed = False
     for path in paths:
         try:
-            robot = build_file(path, allow_outside=allow_outside)
+            robot = load_imported(path) if path.is_dir() else build_file(path, allow_outside=allow_outside)
         except MorphogenError as error:
             _report(error.problems)
             failed = True

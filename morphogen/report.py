@@ -23,7 +23,7 @@ def summarize(robot: BuiltRobot) -> Summary:
     part = robot.partition
     return Summary(
         name=robot.name,
-        kind=robot.spec.kind,
+        kind=robot.spec.kind if robot.spec is not None else "imported",  # an import has no spec
         modules=dict(Counter(m.type for m in part.modules)),
         joints=len(part.joints),
         actuators=len(part.actuators),

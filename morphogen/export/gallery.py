@@ -79,7 +79,8 @@ def gallery_table(robots: list[BuiltRobot]) -> str:
     lines = [
         "# Gallery",
         "",
-        "Every shipped robot at its home pose. Made by `morphogen gallery --out docs/gallery`",
+        "Every shipped robot at its home pose (kind `imported`: robots/imported/, made by `morphogen import`).",
+        "Made by `morphogen gallery --out docs/gallery`",
         "(needs an offscreen OpenGL context: `MUJOCO_GL=egl`).",
         "",
         "| thumbnail | robot | kind | modules | module types | joints |",

@@ -22,14 +22,17 @@ LINKS = (6, 12)
 
 
 def write_swimmer_source(n_links: int, folder: Path) -> Path:
-    """dm_control's n-link swimmer and the files it includes, as they ship."""
+    """dm_control's n-link swimmer and the files it includes, as they ship (the model named
+    swimmer-<n>, so the two imports have their own names)."""
     xml, assets = swimmer.get_model_and_assets(n_links)
     for name, data in assets.items():
         path = folder / name
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_bytes(data)
     source = folder / f"swimmer-{n_links}.xml"
-    source.write_bytes(xml)
+    source.write_bytes(
+        xml.replace(b'<mujoco model="swimmer">', f'<mujoco model="swimmer-{n_links}">'.encode(), 1)
+    )
     return source
 
 

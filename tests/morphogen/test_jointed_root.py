@@ -2,6 +2,7 @@
 dm_control's planar swimmer and cheetah), imported with `morphogen import`: the global
 observation's velocities are MuJoCo's own, and roots the task cannot describe are refused."""
 
+import importlib.util
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -101,9 +102,14 @@ def test_roots_the_task_cannot_describe_are_refused_by_name(joints, message, tmp
 
 def test_shipped_swimmers_are_the_generator_imported(tmp_path):
     """robots/imported/swimmer-{6,12} are what make_swimmers.py writes from the installed dm_control."""
+    spec = importlib.util.spec_from_file_location("make_swimmers", ROBOTS / "imported" / "make_swimmers.py")
+    make_swimmers = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(make_swimmers)
     for links, modules in ((6, 5), (12, 11)):
         shipped = ROBOTS / "imported" / f"swimmer-{links}"
-        fresh = import_robot(_swimmer(tmp_path / str(links), links), forward="-y")
+        (tmp_path / str(links)).mkdir()
+        fresh = import_robot(make_swimmers.write_swimmer_source(links, tmp_path / str(links)), forward="-y")
+        assert fresh.name == f"swimmer-{links}"
         assert len(fresh.partition.modules) == modules
         assert {m.type for m in fresh.partition.modules} == {"segment"}
         assert (shipped / "partition.json").read_text() == fresh.partition.to_json()

@@ -1,9 +1,9 @@
-# Partition of swimmer, imported from /tmp/tmp6fufmfen/swimmer-12.xml by `morphogen import`.
-# Edit it and import again: morphogen import /tmp/tmp6fufmfen/swimmer-12.xml --out DIR --partition partition.yaml
+# Partition of swimmer-12, imported from /tmp/tmp3sxhf607/swimmer-12.xml by `morphogen import`.
+# Edit it and import again: morphogen import /tmp/tmp3sxhf607/swimmer-12.xml --out DIR --partition partition.yaml
 # Per module: name, type (modules of one type share weights, so they need as many joints, of
 # the same kinds, and the same slots), kind, joints (named as in the source file, in slot
 # order) and slots (the type's slot names; leave them out to have them derived).
-robot: swimmer
+robot: swimmer-12
 modules:
 - name: segment_0
   type: segment

@@ -1,4 +1,4 @@
-<mujoco model="swimmer">
+<mujoco model="swimmer-12">
   <compiler angle="radian"/>
 
   <option density="3000">

@@ -1,4 +1,4 @@
-<mujoco model="swimmer scene">
+<mujoco model="swimmer-12 scene">
   <include file="robot.xml" />
   <asset>
     <texture type="2d" colorspace="auto" name="grid" builtin="checker" rgb1="0.2 0.3 0.4" rgb2="0.1 0.2 0.3" width="300" height="300" />
