@@ -334,7 +334,12 @@ def test_an_imported_free_floating_robot_runs_the_locomotion_env():
     assert [g.type for g in env.observation_structure.type_groups()] == ["hip"]
 
 
-def test_a_planar_walker_is_refused_by_the_locomotion_env():
+def test_a_planar_walker_runs_the_locomotion_env_on_its_root_joints():
+    """dm_control's walker moves on rootz, rootx (slides) and rooty (a hinge): the task reads
+    its velocities from those (tests/morphogen/test_jointed_root.py checks them)."""
     robot = import_robot(SUITE / "walker.xml")
-    with pytest.raises(ValueError, match="free-floating root"):
-        morphogen.make_env(robot, task="locomotion-flat", num_envs=1, nthread=1)
+    env = morphogen.make_env(robot, task="locomotion-flat", num_envs=1, nthread=1)
+    dofs, linear, angular = env.task.root_axes
+    assert linear[:2].tolist() == [[0, 0, 1], [1, 0, 0]] and angular[2].tolist() == [0, 1, 0]
+    env.reset(seed=0)
+    env.step(np.zeros((1, env.act_dim)))
