@@ -15,6 +15,11 @@ console = Console(stderr=True)
 
 SCALE = typer.Option("smoke", help="smoke | cpu | paper (budgets named in the spec)")
 ROOT = typer.Option(None, help="where runs go (default runs/experiments/<name>/<scale>)")
+STORAGE = typer.Option(
+    None,
+    help="where the runs live when the jobs share no disk: a directory (NFS) or an fsspec URL such as "
+    "s3://bucket/prefix (default: --root, every job working in it; docs/CLUSTER.md)",
+)
 
 
 def _fail(err: Exception) -> None:
@@ -34,6 +39,8 @@ def run(
     root: Path = ROOT,
     address: str = typer.Option(None, help="address of an existing Ray cluster (default: start a local one)"),
     num_cpus: int = typer.Option(None, help="local Ray CPUs (default: all); one job per CPU"),
+    storage: str = STORAGE,
+    push_every: float = typer.Option(30.0, help="with --storage: seconds between checkpoint pushes"),
 ):
     """Pretrain once, run every (method, seed) transfer in parallel on Ray; rerun to resume."""
     from memo.experiments import load_experiment
@@ -47,12 +54,12 @@ def run(
             state = "ok" if result.ok else f"FAILED ({result.error})"
             console.print(f"[{done}/{total}] {result.name}: {state} in {result.wall_s:.0f} s")
 
-        summary = run_experiment(spec, scale, where, address, num_cpus, progress)
+        summary = run_experiment(spec, scale, where, address, num_cpus, progress, storage, push_every)
     except RunError as err:
         _fail(err)
     console.print(
         f"{summary['ran']} jobs run, {summary['reused']} reused, wall {summary['wall_s']} s, "
-        f"cores busy {summary['core_busy_share']}; runs in {where}"
+        f"cores busy {summary['core_busy_share']}; runs in {storage or where}"
     )
 
 
@@ -61,15 +68,22 @@ def report(
     spec_path: Path = typer.Argument(..., help="experiment YAML"),
     scale: str = SCALE,
     root: Path = ROOT,
+    storage: str = STORAGE,
 ):
-    """Mean +- std curves per method (PNG, CSV) and the comparison table (Markdown)."""
+    """Mean +- std curves per method (PNG, CSV) and the comparison table (Markdown). With
+    --storage, the finished runs are first copied from storage into --root."""
     from memo.experiments import load_experiment
     from memo.experiments.reporting import write_report
+    from memo.experiments.runner import pull_experiment
+    from memo.experiments.storage import Storage
 
     try:
         spec = load_experiment(spec_path)
         where = _root(spec, scale, root)
         command = f"memo experiment report {spec_path} --scale {scale}" + (f" --root {root}" if root else "")
+        if storage is not None and ("://" in storage or Path(storage).resolve() != where.resolve()):
+            command += f" --storage {storage}"
+            pull_experiment(spec, scale, where, Storage(storage))
         path = write_report(spec, scale, where, command)
     except RunError as err:
         _fail(err)

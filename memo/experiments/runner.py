@@ -5,6 +5,12 @@ command exited 0): done jobs are reused; a job whose run directory exists withou
 was interrupted and continues with `--resume`; the rest start fresh. Each job runs in its own
 process with one CPU (`num_cpus=1`, one torch thread, one physics thread), so N cores run N jobs
 and are neither idle nor oversubscribed.
+
+With a storage location (`--storage`, memo.experiments.storage) the jobs share no disk: each
+works in its node's scratch folder ($MEMO_SCRATCH), pulls the finished runs it needs, pushes its
+run directory whenever its checkpoint changes and at the end, and is done only once its done
+marker is in storage, written after the final push. A job whose node died is rerun by Ray on
+another node (max_retries) and resumes from its last pushed checkpoint.
 """
 
 from __future__ import annotations
@@ -25,10 +31,12 @@ from pathlib import Path
 from memo.errors import RunError
 from memo.experiments.plan import Job, plan
 from memo.experiments.spec import ExperimentSpec
+from memo.experiments.storage import PULLED, CheckpointPusher, Storage, file_lock, scratch_root
 from memo.runs import RunDir, atomic_write_text, check_resumable, read_checkpoint
 
 DONE_MARKER = "experiment-job.json"
 SUMMARY = "experiment-summary.json"
+NODE_RETRIES = 3  # with storage: reruns of a job whose node (or worker process) died
 
 
 def job_status(root: Path, job: Job) -> str:
@@ -114,23 +122,21 @@ def _wait_unless_orphaned(proc: subprocess.Popen, driver: tuple[str, int] | None
         time.sleep(0.2)
 
 
-def run_job(job: Job, root: str, threads: int = 1, driver: tuple[str, int] | None = None) -> JobResult:
-    """Run one job's `memo` command to completion in a child process (Ray calls this)."""
-    if not _alive(driver):
-        return JobResult(job.name, False, False, 0.0, 0.0, "", "the experiment that submitted it is gone")
-    root_path = Path(root)
-    status = job_status(root_path, job)
-    if status == "stillborn":  # start over: `memo` refuses to overwrite, and there is nothing to keep
-        shutil.rmtree(root_path / job.name)
-    resumed = status == "interrupted"
-    log = root_path / "logs" / f"{job.name.replace('/', '__')}.log"
+def _log_name(job: Job) -> str:
+    return f"{job.name.replace('/', '__')}.log"
+
+
+def _run_command(
+    job: Job, args: tuple[str, ...], log: Path, resumed: bool, threads: int, driver, pusher=None
+) -> JobResult:
+    """Run `memo *args` in a child process, its output appended to `log`; the JobResult."""
     log.parent.mkdir(parents=True, exist_ok=True)
-    cmd = [sys.executable, "-m", "memo.cli", *job.args, "--quiet", *(["--resume"] if resumed else [])]
+    cmd = [sys.executable, "-m", "memo.cli", *args, "--quiet", *(["--resume"] if resumed else [])]
     env = {**os.environ, "MEMO_THREADS": str(threads), "OMP_NUM_THREADS": str(threads)}
     commit = code_commit()  # the code this job runs, read before it starts
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    with open(log, "a") as f:
+    with open(log, "a") as f, pusher or contextlib.nullcontext():
         f.write(f"$ {' '.join(cmd)}\n")
         f.flush()
         proc = subprocess.Popen(cmd, stdout=f, stderr=subprocess.STDOUT, env=env, preexec_fn=_die_with_parent)
@@ -138,7 +144,7 @@ def run_job(job: Job, root: str, threads: int = 1, driver: tuple[str, int] | Non
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     wall = time.perf_counter() - start
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    result = JobResult(
+    return JobResult(
         job.name,
         proc.returncode == 0,
         resumed,
@@ -148,9 +154,111 @@ def run_job(job: Job, root: str, threads: int = 1, driver: tuple[str, int] | Non
         "" if proc.returncode == 0 else f"exit {proc.returncode}; see {log}",
         commit,
     )
+
+
+def run_job(job: Job, root: str, threads: int = 1, driver: tuple[str, int] | None = None) -> JobResult:
+    """Run one job's `memo` command to completion in a child process (Ray calls this)."""
+    if not _alive(driver):
+        return JobResult(job.name, False, False, 0.0, 0.0, "", "the experiment that submitted it is gone")
+    root_path = Path(root)
+    status = job_status(root_path, job)
+    if status == "stillborn":  # start over: `memo` refuses to overwrite, and there is nothing to keep
+        shutil.rmtree(root_path / job.name)
+    resumed = status == "interrupted"
+    log = root_path / "logs" / _log_name(job)
+    result = _run_command(job, job.args, log, resumed, threads, driver)
     if result.ok and _alive(driver):  # an orphan's result is not trusted: the rerun redoes it
         atomic_write_text(root_path / job.name / DONE_MARKER, json.dumps(asdict(result), indent=2))
     return result
+
+
+def _relocate(args: tuple[str, ...], root: str, scratch: Path) -> tuple[str, ...]:
+    """The job's arguments with its run directories (under the experiment root) in `scratch`."""
+    root = str(root).rstrip(os.sep)
+    return tuple(
+        str(scratch) + a[len(root) :] if a == root or a.startswith(root + os.sep) else a for a in args
+    )
+
+
+def _lock(scratch: Path, name: str) -> Path:
+    return scratch / ".locks" / (name.replace("/", "__") + ".lock")
+
+
+def run_stored_job(
+    job: Job,
+    root: str,
+    storage_uri: str,
+    where: tuple[str, str],
+    threads: int = 1,
+    driver: tuple[str, int] | None = None,
+    push_every_s: float = 30.0,
+) -> JobResult:
+    """Run one job in this node's scratch folder against the storage at `storage_uri` (Ray calls
+    this): pull its inputs, pull its last pushed checkpoint (resume) or start fresh, push as it
+    goes, push at the end, then write its done marker. `where`: (experiment name, scale)."""
+    if not _alive(driver):
+        return JobResult(job.name, False, False, 0.0, 0.0, "", "the experiment that submitted it is gone")
+    storage = Storage(storage_uri)
+    marker = storage.done(job.name)
+    if marker is not None:  # finished already (a rerun after its node died once it was done)
+        return JobResult(**{**marker["result"], "resumed": False, "wall_s": 0.0, "cpu_s": 0.0})
+    scratch = scratch_root(storage, *where)
+    log = scratch / "logs" / _log_name(job)
+    try:
+        for dep in job.after:  # the finished runs it needs, checked against storage's lists
+            with file_lock(_lock(scratch, dep)):
+                storage.pull_done(dep, scratch / dep)
+        here = scratch / job.name
+        with file_lock(_lock(scratch, job.name)):
+            if here.exists():  # a copy from an earlier try on this node: storage says what holds
+                shutil.rmtree(here)
+            snapshot = storage.checkpoint(job.name)
+            if snapshot is not None:
+                storage.pull(job.name, snapshot["files"], here)
+                (here / PULLED).unlink(missing_ok=True)
+    except RunError as err:
+        return JobResult(job.name, False, False, 0.0, 0.0, "", str(err))
+    status = job_status(scratch, job)
+    if status == "stillborn":  # nothing to resume: start over, here and in storage
+        shutil.rmtree(here)
+        storage.delete(f"runs/{job.name}/checkpoint.json")
+    resumed = status == "interrupted"
+    pusher = CheckpointPusher(storage, job.name, here, push_every_s)
+    result = _run_command(job, _relocate(job.args, root, scratch), log, resumed, threads, driver, pusher)
+    result = JobResult(**{**asdict(result), "log": f"{storage.uri}/logs/{_log_name(job)}"})
+    with contextlib.suppress(OSError):
+        storage.put_file(f"logs/{_log_name(job)}", log)
+    if result.ok and _alive(driver):  # an orphan's result is not trusted: the rerun redoes it
+        files = storage.push(job.name, here, pusher.uploaded)  # every blob, then the list...
+        storage.mark_done(job.name, files, asdict(result))  # ...then, last, the done marker
+        storage.prune(job.name, files)
+        atomic_write_text(here / DONE_MARKER, json.dumps(asdict(result), indent=2))
+    return result
+
+
+def stored_status(storage: Storage, job: Job) -> str:
+    """'done', 'interrupted' (a pushed checkpoint, no done marker) or 'new', as storage says."""
+    if storage.done(job.name) is not None:
+        return "done"
+    snapshot = storage.checkpoint(job.name)
+    return "interrupted" if snapshot and "checkpoints/latest.pt" in snapshot["files"] else "new"
+
+
+def pull_experiment(spec: ExperimentSpec, scale: str, root: Path, storage: Storage) -> int:
+    """Copy every finished run (and the summary) from storage into `root`, for the report;
+    copies pulled before of runs that are no longer done are removed. Returns how many are done."""
+    done = 0
+    for job in plan(spec, scale, root):
+        here = root / job.name
+        if storage.done(job.name) is not None:
+            storage.pull_done(job.name, here)
+            done += 1
+        elif (here / PULLED).is_file():
+            shutil.rmtree(here)
+    summary = storage.get_bytes(SUMMARY)
+    if summary is not None:
+        atomic_write_text(root / SUMMARY, summary.decode())
+    return done
 
 
 def _init_ray(address: str | None, num_cpus: int | None):
@@ -162,6 +270,7 @@ def _init_ray(address: str | None, num_cpus: int | None):
         ray.init(address=address, log_to_driver=False)
     else:
         ray.init(
+            address="local",  # a new Ray, even where `ray start` runs a cluster on this machine
             num_cpus=num_cpus or os.cpu_count(),
             include_dashboard=False,
             log_to_driver=False,
@@ -177,11 +286,18 @@ def run_experiment(
     address: str | None = None,
     num_cpus: int | None = None,
     progress=None,
+    storage: str | None = None,
+    push_every_s: float = 30.0,
 ) -> dict:
-    """Run (or resume) every job of `spec` at `scale` under `root`; returns the summary."""
+    """Run (or resume) every job of `spec` at `scale` under `root`; returns the summary.
+    `storage`: where the runs live (a directory or an fsspec URL; default: `root` itself, every
+    job working in it directly, which needs one machine or a filesystem every node shares)."""
     root.mkdir(parents=True, exist_ok=True)
+    store = None
+    if storage is not None and ("://" in str(storage) or Path(storage).resolve() != root.resolve()):
+        store = Storage(storage)
     with _exclusive(root):
-        return _run_locked(spec, scale, root, address, num_cpus, progress)
+        return _run_locked(spec, scale, root, address, num_cpus, progress, store, push_every_s)
 
 
 @contextlib.contextmanager
@@ -200,37 +316,50 @@ def _exclusive(root: Path):
         lock.close()
 
 
-def _run_locked(spec, scale, root, address, num_cpus, progress) -> dict:
+def _run_locked(spec, scale, root, address, num_cpus, progress, store=None, push_every_s=30.0) -> dict:
     jobs = plan(spec, scale, root)
-    pending = [j for j in jobs if job_status(root, j) != "done"]
+    if store is None:
+        pending = [j for j in jobs if job_status(root, j) != "done"]
+    else:
+        pending = [j for j in jobs if stored_status(store, j) != "done"]
     ray = _init_ray(address, num_cpus)
-    remote = ray.remote(num_cpus=1, max_retries=0)(_run_after)
+    # Without storage a job is never retried by Ray (its rerun is the next `memo experiment run`);
+    # with it, a job whose node died is rerun on another and resumes from its last push.
+    remote = ray.remote(num_cpus=1, max_retries=0 if store is None else NODE_RETRIES)(_run_after)
     refs: dict[str, object] = {}
     driver = (socket.gethostname(), os.getpid())
+    stored = None if store is None else (store.uri, (spec.name, scale), push_every_s)
     start = time.perf_counter()
     try:
         for job in pending:  # plan() lists dependencies before dependants
             deps = [refs[d] for d in job.after if d in refs]
-            refs[job.name] = remote.remote(job, str(root), driver, *deps)
+            refs[job.name] = remote.remote(job, str(root), driver, stored, *deps)
         results = _collect(ray, refs, progress)
+        cpus = num_cpus or (int(ray.cluster_resources().get("CPU", 0)) if address else os.cpu_count()) or 1
     finally:
         ray.shutdown()
     wall = time.perf_counter() - start
-    summary = _summarise(spec, scale, jobs, results, wall, num_cpus or os.cpu_count() or 1)
+    summary = _summarise(spec, scale, jobs, results, wall, cpus)
     if results:  # a rerun that reused everything keeps the summary of the run that did the work
         atomic_write_text(root / SUMMARY, json.dumps(summary, indent=2))
+        if store is not None:
+            store.put_json(SUMMARY, summary)
     failed = [r for r in results if not r.ok]
     if failed:
         raise RunError("jobs failed:\n" + "\n".join(f"  {r.name}: {r.error}" for r in failed))
     return summary
 
 
-def _run_after(job: Job, root: str, driver: tuple[str, int], *deps: JobResult) -> JobResult:
-    """Run `job` once the jobs it needs have finished (Ray passes their results as `deps`)."""
+def _run_after(job: Job, root: str, driver: tuple[str, int], stored, *deps: JobResult) -> JobResult:
+    """Run `job` once the jobs it needs have finished (Ray passes their results as `deps`).
+    `stored`: None (runs in `root`) or (storage URI, (experiment, scale), push interval)."""
     broken = [d.name for d in deps if not d.ok]
     if broken:
         return JobResult(job.name, False, False, 0.0, 0.0, "", f"skipped: {broken} failed")
-    return run_job(job, root, driver=driver)
+    if stored is None:
+        return run_job(job, root, driver=driver)
+    uri, where, every = stored
+    return run_stored_job(job, root, uri, where, driver=driver, push_every_s=every)
 
 
 def _collect(ray, refs: dict[str, object], progress) -> list[JobResult]:
