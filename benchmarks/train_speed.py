@@ -51,7 +51,9 @@ ROOT = Path(__file__).resolve().parents[1]
 TORCH_DEFAULT_THREADS = torch.get_num_threads()
 HIDDEN = (64, 64)  # memo's NetConfig default and SB3's MlpPolicy default; passed to both explicitly
 PPO_SHARED = dict(epochs=10, gamma=0.995, gae_lambda=0.95, lr=3e-4, clip=0.2, max_grad_norm=0.5)
-ROWS = ("ceiling", "mlp", "modular", "modular-mb64", "transfer", "sb3-gym", "sb3-batched")
+ROWS = (
+    "ceiling", "mlp", "modular", "modular-mb64", "modular-mb64-plain", "transfer", "sb3-gym", "sb3-batched"
+)  # fmt: skip
 REF_MINIBATCHES = 32  # the reference code's: 8 x 256 / 32 = minibatch 64
 DIFFERENCES = """\
 Known differences between memo MLP and SB3 PPO (same sizes and hyperparameters otherwise):
@@ -171,6 +173,22 @@ def memo_run(
 
     out.run = timed
     return out
+
+
+def plain_ops(contestant: Contestant) -> Contestant:
+    """The same run with the modular policy in plain torch ops (memo.networks.modular's
+    reference_forward: the module networks as separate autograd ops, not the fused stack)."""
+    from memo.networks.modular import reference_forward
+
+    fused_run = contestant.run
+
+    def run() -> float:
+        with reference_forward():
+            return fused_run()
+
+    contestant.run = run
+    contestant.label += ", plain torch ops (no fused module stack)"
+    return contestant
 
 
 def _transfer_trainer(robot, task, num_envs, cfg, net, options, transfer_from: str):
@@ -336,12 +354,16 @@ def main() -> None:
     )
     with tempfile.TemporaryDirectory(prefix="train_speed-") as tmp:
         work = Path(tmp)
+        (work / "plain").mkdir()
         builders = {
             "ceiling": lambda: ceiling(a.robot, a.task, n, T),
             "mlp": lambda: memo_run(a.robot, a.task, "mlp", n, T, a.minibatches, a.total_steps, work),
             "modular": lambda: memo_run(a.robot, a.task, "modular", n, T, a.minibatches, a.total_steps, work),
             "modular-mb64": lambda: memo_run(
                 a.robot, a.task, "modular", n, T, REF_MINIBATCHES, a.total_steps, work
+            ),
+            "modular-mb64-plain": lambda: plain_ops(
+                memo_run(a.robot, a.task, "modular", n, T, REF_MINIBATCHES, a.total_steps, work / "plain")
             ),
             "transfer": lambda: memo_run(
                 a.robot, a.task, "modular", n, T, REF_MINIBATCHES, a.total_steps, work, a.transfer_from
@@ -417,6 +439,10 @@ def report(
         (
             f"transfer update / modular update (both minibatch {mb_ref})",
             ("transfer", "update", "modular-mb64", "update"),
+        ),
+        (
+            "fused module stack / plain ops, update at minibatch 64",
+            ("modular-mb64", "update", "modular-mb64-plain", "update"),
         ),
     ):
         print(f"  {text}: {ratio(*args)}")
