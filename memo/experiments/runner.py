@@ -204,6 +204,10 @@ def run_stored_job(
         return JobResult(**{**marker["result"], "resumed": False, "wall_s": 0.0, "cpu_s": 0.0})
     scratch = scratch_root(storage, *where)
     log = scratch / "logs" / _log_name(job)
+    earlier = storage.get_bytes(f"logs/{_log_name(job)}")  # the log of its tries on other nodes
+    if earlier is not None:
+        log.parent.mkdir(parents=True, exist_ok=True)
+        log.write_bytes(earlier)
     try:
         for dep in job.after:  # the finished runs it needs, checked against storage's lists
             with file_lock(_lock(scratch, dep)):
@@ -244,11 +248,16 @@ def stored_status(storage: Storage, job: Job) -> str:
     return "interrupted" if snapshot and "checkpoints/latest.pt" in snapshot["files"] else "new"
 
 
-def pull_experiment(spec: ExperimentSpec, scale: str, root: Path, storage: Storage) -> int:
-    """Copy every finished run (and the summary) from storage into `root`, for the report;
-    copies pulled before of runs that are no longer done are removed. Returns how many are done."""
+def pull_experiment(
+    spec: ExperimentSpec, scale: str, root: Path, storage: Storage, transfers_only: bool = True
+) -> int:
+    """Copy the finished runs (by default the transfers: what the report reads) and the summary
+    from storage into `root`; copies pulled before of runs that are no longer done are removed.
+    Returns how many runs were done."""
     done = 0
     for job in plan(spec, scale, root):
+        if transfers_only and not (job.robot and job.seed is not None):
+            continue
         here = root / job.name
         if storage.done(job.name) is not None:
             storage.pull_done(job.name, here)

@@ -119,8 +119,11 @@ def _finish(proc: subprocess.Popen, timeout: float = 400) -> str:
 def _report(spec: Path, root: Path, cwd: Path, env: dict, *extra) -> str:
     _finish(_memo("experiment", "report", spec, "--scale", "smoke", "--root", root, *extra, cwd=cwd, env=env))
     text = (root / "report" / "REPORT.md").read_text()
-    skip = ("Wall time", "Made by")  # they differ from run to run; the results must not
-    return "\n".join(line for line in text.splitlines() if not line.startswith(skip))
+    # Wall time, the command and the commits the jobs ran at (others may commit meanwhile)
+    # differ from run to run; the results must not.
+    skip = ("Wall time", "Made by")
+    lines = text.splitlines()
+    return "\n".join(x for x in lines if not x.startswith(skip) and not re.search(r"[0-9a-f]{40}", x))
 
 
 def _descendants(pid: int) -> list[int]:
