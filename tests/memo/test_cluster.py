@@ -84,7 +84,13 @@ def ray_dir():
     with pytest.MonkeyPatch.context() as m:
         m.setenv("RAY_TMPDIR", str(folder))
         yield folder
-    shutil.rmtree(folder, ignore_errors=True)
+    try:  # the cluster, the lost node and the local run's Ray: nothing of theirs still runs
+        deadline = time.time() + 30
+        while str(folder) in subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout:
+            assert time.time() < deadline, f"Ray processes still running for {folder}"
+            time.sleep(0.5)
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 def _env(extra: dict) -> dict:
@@ -116,8 +122,12 @@ def _finish(proc: subprocess.Popen, timeout: float = 400) -> str:
     return out
 
 
-def _report(spec: Path, root: Path, cwd: Path, env: dict, *extra) -> str:
-    _finish(_memo("experiment", "report", spec, "--scale", "smoke", "--root", root, *extra, cwd=cwd, env=env))
+def _report_args(spec: Path, root: Path) -> tuple:
+    return ("experiment", "report", spec, "--scale", "smoke", "--root", root)
+
+
+def _results(root: Path) -> str:
+    """REPORT.md without what differs between two runs of the same experiment."""
     text = (root / "report" / "REPORT.md").read_text()
     # Wall time, the command and the commits the jobs ran at (others may commit meanwhile)
     # differ from run to run; the results must not.
@@ -156,6 +166,7 @@ def _exists(client, key: str) -> bool:
     return client.list_objects_v2(Bucket=BUCKET, Prefix=key).get("KeyCount", 0) > 0
 
 
+@pytest.mark.slow
 def test_cluster_run_survives_a_lost_node_and_reports_as_one_machine(tmp_path, s3, ray_dir):
     from ray.cluster_utils import Cluster
 
@@ -169,19 +180,21 @@ def test_cluster_run_survives_a_lost_node_and_reports_as_one_machine(tmp_path, s
         "health_check_timeout_ms": 500,
         "health_check_failure_threshold": 3,
     }
+    t0, local = time.perf_counter(), None
     cluster = Cluster(
         initialize_head=True,
         head_node_args={"num_cpus": 0, "include_dashboard": False, "_system_config": fast_failure},
         enable_token_auth=False,
     )
     try:
-        nodes = {
+        nodes = {  # both start at once
             n: cluster.add_node(
-                num_cpus=1, env_vars={**_env(env_s3), "MEMO_SCRATCH": str(scratch[n])}, wait=True
+                num_cpus=1, env_vars={**_env(env_s3), "MEMO_SCRATCH": str(scratch[n])}, wait=False
             )
             for n in ("a", "b")
         }
         cluster.wait_for_nodes()
+        print(f"cluster up {time.perf_counter() - t0:.1f} s")
         storage = f"s3://{BUCKET}/exp"
         env = _env({**env_s3, "RAY_ADDRESS": cluster.address})
         run = _memo(
@@ -215,23 +228,38 @@ def test_cluster_run_survives_a_lost_node_and_reports_as_one_machine(tmp_path, s
                 victim = next(n for n in scratch if any(scratch[n].glob(f"*/{EXPERT}/checkpoints/latest.pt")))
             else:
                 time.sleep(0.05)
+        print(f"victim {victim} at {time.perf_counter() - t0:.1f} s")
         _lose_node(cluster, nodes[victim])
         shutil.rmtree(scratch[victim])  # its disk is gone with it
-        # Meanwhile, on the core the lost node leaves idle: the same experiment on one machine.
+        # Meanwhile, on the core the lost node leaves idle (both, once the cluster is done): the
+        # same experiment on one machine.
         local = _memo(
-            "experiment", "run", spec, "--scale", "smoke", "--root", tmp_path / "local", "--num-cpus", "1",
+            "experiment", "run", spec, "--scale", "smoke", "--root", tmp_path / "local", "--num-cpus", "2",
             cwd=tmp_path, env=_env({}),
         )  # fmt: skip
         out = _finish(run)
-        _finish(local)
+        print(f"cluster run done {time.perf_counter() - t0:.1f} s")
+    except BaseException:
+        if local is not None:
+            local.kill()
+        raise
     finally:
         cluster.shutdown()
+    # The report of the cluster's runs, read from storage, while the local run ends.
+    pulled = tmp_path / "pulled"
+    report = _memo(*_report_args(spec, pulled), "--storage", storage, cwd=tmp_path, env=_env(env_s3))
+    _finish(local)
+    print(f"local run done {time.perf_counter() - t0:.1f} s")
+    local_report = _memo(*_report_args(spec, tmp_path / "local"), cwd=tmp_path, env=_env({}))
+    _finish(report)
+    _finish(local_report)
+    print(f"reports done {time.perf_counter() - t0:.1f} s")
     ran, reused = map(int, re.search(r"(\d+) jobs run, (\d+) reused", out).groups())
     assert (ran, reused) == (4, 0), out
     summary = client.get_object(Bucket=BUCKET, Key="exp/experiment-summary.json")["Body"].read().decode()
     assert '"resumed": 1' in summary, summary  # the expert, from the checkpoint the lost node pushed
     assert not scratch[victim].exists()  # nothing the survivor used came from the lost node's disk
     assert _exists(client, f"exp/runs/{EXPERT}/experiment-job.json")
-    cluster_report = _report(spec, tmp_path / "pulled", tmp_path, _env(env_s3), "--storage", storage)
-    assert cluster_report == _report(spec, tmp_path / "local", tmp_path, _env({}))
+    cluster_report = _results(pulled)
+    assert cluster_report == _results(tmp_path / "local")
     assert "| memo |" in cluster_report and "| rl-mlp |" in cluster_report
