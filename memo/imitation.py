@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import time
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -109,6 +110,19 @@ def imitation_loss(student, obs, labels, cfg: ImitationConfig, gen: torch.Genera
     return loss + master_penalty(master, cfg) if cfg.penalty != "none" else loss
 
 
+def noisy_loss(student, obs, labels, noise: torch.Tensor | None, cfg: ImitationConfig) -> torch.Tensor:
+    """imitation_loss with the master's noise given: noise = noise_std * (the [B, L, D] normal
+    draw student.action_mean would make), or None when noise_std is 0. The same operations as
+    imitation_loss on the same values (tests/memo/test_imitation_speed_paths.py); `noise` is
+    overwritten with the noisy master output."""
+    chunks = student.master_output(obs)
+    # action_mean's chunks + noise_std * eps, added into noise's buffer (addition commutes)
+    noisy = chunks if noise is None else noise.add_(chunks)
+    mean = student.modules_output(obs, noisy)
+    loss = -gaussian_log_prob(labels, mean, student.log_std).mean()
+    return loss + master_penalty(chunks, cfg) if cfg.penalty != "none" else loss
+
+
 @torch.no_grad()
 def nll(student, obs: torch.Tensor, labels: torch.Tensor, batch: int = 4096) -> float:
     """Mean noise-free NLL over a dataset [M, ...]."""
@@ -119,40 +133,119 @@ def nll(student, obs: torch.Tensor, labels: torch.Tensor, batch: int = 4096) -> 
     return total / max(len(obs), 1)
 
 
-def train_epoch(student, opt, obs, labels, cfg: ImitationConfig, gen: torch.Generator) -> float:
-    """One shuffled pass of Adam over the aggregated dataset. Returns the mean loss."""
+def train_epoch(
+    student, opt, obs, labels, cfg: ImitationConfig, gen: torch.Generator, prefetch: bool = False
+) -> float:
+    """One shuffled pass of Adam over the aggregated dataset. Returns the mean loss.
+
+    Each minibatch is imitation_loss at obs[perm[i : i + batch]] with the master noise drawn
+    after the permutation, minibatch after minibatch, from `gen`. With `prefetch`, those draws
+    (a [1024, 17, 128] normal sample on centipede-12: ~10 ms, a sixth of the minibatch's step)
+    and the gathers of the rows run on a second thread ahead of the minibatches this one
+    trains on: nothing else draws from `gen` during the epoch, so they are the same numbers in
+    the same order."""
     perm = torch.randperm(len(obs), generator=gen)
     losses = []
-    for i in range(0, len(obs), cfg.batch_size):
-        idx = perm[i : i + cfg.batch_size]
-        loss = imitation_loss(student, obs[idx], labels[idx], cfg, gen)
-        opt.zero_grad(set_to_none=True)
-        loss.backward()
-        opt.step()
-        losses.append(loss.item())
+    with _Minibatches(student, obs, labels, perm, cfg, gen, threaded=prefetch) as batches:
+        for x, y, noise in batches:
+            loss = noisy_loss(student, x, y, noise, cfg)
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            losses.append(loss.item())
     return float(np.mean(losses))
+
+
+class _Minibatches:
+    """An epoch's minibatches (obs rows, label rows, noise_std * normal draw or None), in
+    `depth` sets of buffers allocated once per epoch (a fresh 9 MB noise tensor per minibatch
+    paid its page faults again), prepared on a worker thread when `threaded`, else on the
+    caller's when it asks. The caller asks for minibatch k once minibatch k - 1's step is done:
+    then k - 1's buffers are handed to minibatch k - 1 + depth, which the worker prepares while
+    the caller trains on the ones before it."""
+
+    def __init__(self, student, obs, labels, perm, cfg: ImitationConfig, gen, threaded: bool, depth: int = 3):
+        self.obs, self.labels, self.perm, self.cfg, self.gen = obs, labels, perm, cfg, gen
+        self.starts = list(range(0, len(obs), cfg.batch_size))
+        rows = min(cfg.batch_size, len(obs))
+        noise_shape = (rows, student.n_modules, student.master_dim) if cfg.noise_std > 0 else None
+        self.slots = [
+            (
+                torch.empty(rows, obs.shape[1], dtype=obs.dtype),
+                torch.empty(rows, labels.shape[1], dtype=labels.dtype),
+                None if noise_shape is None else torch.empty(noise_shape),
+            )
+            for _ in range(min(depth if threaded else 1, len(self.starts)))
+        ]
+        self.pool = ThreadPoolExecutor(1, thread_name_prefix="dagger-minibatches") if threaded else None
+        self.futures: list[Future] = []
+
+    def _prepare(self, k: int):
+        """Minibatch k into slot k % depth (on the worker: one task at a time, in order)."""
+        if self.pool is not None:
+            torch.set_flush_denormal(True)  # the worker's own flag, as train() sets the caller's
+        x, y, noise = self.slots[k % len(self.slots)]
+        idx = self.perm[self.starts[k] : self.starts[k] + self.cfg.batch_size]
+        m = len(idx)
+        torch.index_select(self.obs, 0, idx, out=x[:m])
+        torch.index_select(self.labels, 0, idx, out=y[:m])
+        if noise is None:
+            return x[:m], y[:m], None
+        noise = noise[:m].normal_(generator=self.gen)
+        if self.cfg.noise_std != 1.0:  # x * 1.0 is x
+            noise.mul_(self.cfg.noise_std)
+        return x[:m], y[:m], noise.detach()  # a fresh alias: noisy_loss's add_ joins it to the graph
+
+    def __enter__(self):
+        if self.pool is not None:
+            self.futures = [self.pool.submit(self._prepare, k) for k in range(len(self.slots))]
+        return self
+
+    def __iter__(self):
+        depth = len(self.slots)
+        for k in range(len(self.starts)):
+            if self.pool is None:
+                yield self._prepare(k)
+                continue
+            # asked for minibatch k: k - 1's step is done, its slot takes minibatch k - 1 + depth
+            if k >= 1 and k - 1 + depth < len(self.starts):
+                self.futures.append(self.pool.submit(self._prepare, k - 1 + depth))
+            yield self.futures[k].result()
+
+    def __exit__(self, *exc):
+        if self.pool is not None:
+            self.pool.shutdown(wait=True, cancel_futures=True)
 
 
 # -- rollouts ------------------------------------------------------------------------------------
 @torch.inference_mode()
 def rollout(
-    env, actor, norm: RunningNorm, steps: int, gen: torch.Generator, stochastic: bool, obs: np.ndarray
+    env,
+    actor,
+    norm: RunningNorm,
+    steps: int,
+    gen: torch.Generator,
+    stochastic: bool,
+    obs: np.ndarray,
+    out: torch.Tensor | None = None,
 ):
-    """steps x num_envs transitions by `actor`; returns normalised obs [steps*N, obs_dim],
-    finished-episode eval returns, and the env's next obs (rollouts continue across iterations)."""
-    seen, returns = [], []
-    acc = np.zeros(env.num_envs)
-    for _ in range(steps):
-        x = norm(torch.as_tensor(obs))
+    """steps x num_envs transitions by `actor`; returns normalised obs [steps*N, obs_dim] (into
+    `out` when given), finished-episode eval returns, and the env's next obs (rollouts continue
+    across iterations)."""
+    n = env.num_envs
+    seen = torch.empty(steps * n, env.obs_dim) if out is None else out
+    returns = []
+    acc = np.zeros(n)
+    for t in range(steps):
+        x = norm(torch.as_tensor(obs), out=seen[t * n : (t + 1) * n])
         mean = actor.action_mean(x)
         a = mean + actor.log_std.exp() * torch.randn(mean.shape, generator=gen) if stochastic else mean
-        seen.append(x)
         obs, reward, term, trunc, info = env.step(a.clamp(-1, 1).numpy())
         acc += info.get("eval_return_term", reward)
         done = np.logical_or(term, trunc)
         returns.extend(acc[done].tolist())
         acc[done] = 0
-    return torch.cat(seen), returns, obs
+    return seen, returns, obs
 
 
 def expert_labels(expert, x: torch.Tensor, clip: bool) -> torch.Tensor:
@@ -179,6 +272,44 @@ def expert_dataset(
 
 
 # -- the stage -----------------------------------------------------------------------------------
+class Aggregate:
+    """The aggregated DAgger dataset: rows appended into two tensors allocated for the whole run
+    (pages the run never reaches are never touched), where concatenating the iterations'
+    chunks before each epoch copied the whole dataset again (~1 GB by iteration 175)."""
+
+    def __init__(self, capacity: int, obs_dim: int, act_dim: int):
+        self.capacity, self.size = capacity, 0
+        self.obs, self.labels = torch.empty(capacity, obs_dim), torch.empty(capacity, act_dim)
+
+    def _reserve(self, rows: int) -> None:
+        if self.size + rows > self.capacity:  # more iterations than the config's: double
+            self.capacity = max(2 * self.capacity, self.size + rows)
+            obs, labels = (
+                torch.empty(self.capacity, self.obs.shape[1]),
+                torch.empty(self.capacity, self.labels.shape[1]),
+            )
+            obs[: self.size], labels[: self.size] = self.obs[: self.size], self.labels[: self.size]
+            self.obs, self.labels = obs, labels
+
+    def next_obs(self, rows: int) -> torch.Tensor:
+        """The obs rows the next `rows` samples will take, for the rollout to write into."""
+        self._reserve(rows)
+        return self.obs[self.size : self.size + rows]
+
+    def append(self, x: torch.Tensor, y: torch.Tensor) -> None:
+        """Add samples (x may already be the rows next_obs gave)."""
+        self._reserve(len(x))
+        rows = slice(self.size, self.size + len(x))
+        if x.data_ptr() != self.obs[rows].data_ptr():
+            self.obs[rows] = x
+        self.labels[rows] = y
+        self.size += len(x)
+
+    def tensors(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """(obs [size, obs_dim], labels [size, act_dim]): views of the samples so far."""
+        return self.obs[: self.size], self.labels[: self.size]
+
+
 class Dagger:
     """DAgger's state between iterations (everything a checkpoint holds): the student, its
     optimiser, the generator, the aggregated dataset and the in-flight episodes."""
@@ -187,11 +318,14 @@ class Dagger:
         self.teacher, self.robot, self.env, self.cfg, self.data_dir = teacher, robot, env, cfg, data_dir
         self.pcfg = policy_config("modular", env, cfg.net)
         self.student = build_policy(self.pcfg)
-        self.opt = torch.optim.Adam(self.student.parameters(), lr=cfg.lr)
+        # foreach: the same arithmetic as the default per-tensor loop, bit for bit, in fewer calls
+        self.opt = torch.optim.Adam(self.student.parameters(), lr=cfg.lr, foreach=True)
         self.gen = torch.Generator().manual_seed(seed)
+        # The minibatches prepared on a second thread when the run owns the cores (its physics
+        # steps on more than one thread), as PPO's critic thread: the same numbers either way.
+        self.prefetch = getattr(env, "nthread", 1) > 1
         self.iteration, self.best = 0, math.inf
-        self.obs_chunks: list[torch.Tensor] = []
-        self.label_chunks: list[torch.Tensor] = []
+        self.data = Aggregate(cfg.iterations * cfg.steps_per_iter * cfg.num_envs, env.obs_dim, env.act_dim)
         self.env_obs = env.reset(seed=seed)
 
     def state_dict(self) -> dict:
@@ -216,29 +350,45 @@ class Dagger:
         """Continue from a checkpoint: mid-episode, with the dataset of the iterations before it."""
         self.student.load_state_dict(ck["policy"])
         self.opt.load_state_dict(ck["optimizer"])
+        self.opt.param_groups[0]["foreach"] = True  # checkpoints written before it hold None
         self.gen.set_state(ck["torch_rng"])
         self.iteration, self.best = ck["iteration"], ck["best_val_nll"]
         self.env.set_state(ck["env_state"])
         self.env_obs = ck["env_obs"].copy()
         restore_global_rng_states(ck["global_rng"])
-        self.obs_chunks, self.label_chunks = _load_chunks(self.data_dir, self.iteration)
+        self.data = Aggregate(self.data.capacity, self.env.obs_dim, self.env.act_dim)
+        for x, y in _load_chunks(self.data_dir, self.iteration):
+            self.data.append(x, y)
+
+    def collect(self) -> list[float]:
+        """This iteration's rollout (the expert acts in the first, the student after), relabelled
+        by the expert, saved and added to the dataset. Returns its finished episodes' eval returns."""
+        cfg, it = self.cfg, self.iteration
+        actor = self.teacher.policy if it == 0 else self.student
+        stochastic = cfg.stochastic_rollouts and it > 0
+        rows = cfg.steps_per_iter * self.env.num_envs
+        x, returns, self.env_obs = rollout(
+            self.env, actor, self.teacher.norm, cfg.steps_per_iter, self.gen, stochastic, self.env_obs,
+            out=self.data.next_obs(rows),
+        )  # fmt: skip
+        y = expert_labels(self.teacher.policy, x, cfg.clip_labels)
+        _save_chunk(self.data_dir, it, x, y)
+        self.data.append(x, y)
+        return returns
+
+    def train(self) -> float:
+        """One epoch over the aggregated dataset. Returns its mean training loss."""
+        torch.set_num_threads(1)  # 2 threads collapse under CPU contention (docs/MEMO.md)
+        with flush_denormals():
+            return train_epoch(
+                self.student, self.opt, *self.data.tensors(), self.cfg, self.gen, prefetch=self.prefetch
+            )
 
     def iterate(self, val_obs: torch.Tensor, val_act: torch.Tensor) -> tuple[dict, bool]:
         """Collect, relabel, aggregate, train one epoch, validate. Returns (metrics row, improved)."""
         cfg, it, t0 = self.cfg, self.iteration, time.perf_counter()
-        actor = self.teacher.policy if it == 0 else self.student
-        stochastic = cfg.stochastic_rollouts and it > 0
-        x, returns, self.env_obs = rollout(
-            self.env, actor, self.teacher.norm, cfg.steps_per_iter, self.gen, stochastic, self.env_obs
-        )
-        y = expert_labels(self.teacher.policy, x, cfg.clip_labels)
-        _save_chunk(self.data_dir, it, x, y)
-        self.obs_chunks.append(x)
-        self.label_chunks.append(y)
-        torch.set_num_threads(1)  # 2 threads collapse under CPU contention (docs/MEMO.md)
-        with flush_denormals():
-            data = torch.cat(self.obs_chunks), torch.cat(self.label_chunks)
-            train_nll = train_epoch(self.student, self.opt, *data, cfg, self.gen)
+        returns = self.collect()
+        train_nll = self.train()
         val = nll(self.student, val_obs, val_act)
         torch.set_num_threads(1)
         improved = val < self.best
@@ -246,7 +396,7 @@ class Dagger:
         row = {
             "iteration": it + 1,
             "steps": (it + 1) * cfg.steps_per_iter * cfg.num_envs,
-            "dataset": sum(len(c) for c in self.obs_chunks),
+            "dataset": self.data.size,
             "train_loss": train_nll,
             "val_nll": val,
             "best_val_nll": self.best,
@@ -322,14 +472,13 @@ def _save_chunk(d: Path, it: int, x: torch.Tensor, y: torch.Tensor) -> None:
     save_torch(d / f"iter_{it:04d}.pt", {"obs": x.clone(), "labels": y.clone()})
 
 
-def _load_chunks(d: Path, upto: int) -> tuple[list, list]:
-    """The aggregated DAgger data of iterations < upto (resume)."""
-    xs, ys = [], []
+def _load_chunks(d: Path, upto: int) -> list[tuple[torch.Tensor, torch.Tensor]]:
+    """The aggregated DAgger data of iterations < upto (resume): (obs, labels) per iteration."""
+    chunks = []
     for it in range(upto):
         p = d / f"iter_{it:04d}.pt"
         if not p.is_file():
             raise RunError(f"--resume: {p} is missing; the DAgger dataset cannot be rebuilt")
         c = torch.load(p, weights_only=True)
-        xs.append(c["obs"])
-        ys.append(c["labels"])
-    return xs, ys
+        chunks.append((c["obs"], c["labels"]))
+    return chunks
