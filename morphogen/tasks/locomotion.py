@@ -182,13 +182,4 @@ def _terms(xpos, xmat, root, before, action, w_velocity, w_orient, w_action, fli
 def _evaluate(xpos, xmat, qvel, root, root_dof, before, action, w_velocity, w_orient, w_action, flip,
               global_out, terms, terminated):  # fmt: skip
     _global_obs(xpos, xmat, qvel, root, root_dof, global_out)
-    n, m = action.shape
-    for i in range(n):
-        square = 0.0
-        for k in range(m):
-            square += action[i, k] * action[i, k]
-        terms[0, i] = w_velocity * (xpos[i, root, 0] - before[i])
-        terms[1, i] = w_orient * xmat[i, root, 0]  # root x-axis . world x
-        terms[2, i] = w_orient * xmat[i, root, 8]  # root z-axis . world z
-        terms[3, i] = -w_action * square / m
-        terminated[i] = xmat[i, root, 8] < flip
+    _terms(xpos, xmat, root, before, action, w_velocity, w_orient, w_action, flip, terms, terminated)
