@@ -93,7 +93,29 @@ class NodeNets(nn.Module):
         self.decoder = mlp([hidden, hidden, 1], out_gain=0.01) if decoder else None
 
 
-class NerveNetPolicy(nn.Module):
+class BodyGraphPolicy(nn.Module):
+    """What the NerveNet and MetaMorph policies share: a critic MLP on `_critic_cols` of the
+    observation (None: all of it), and a rollout actor that is their forward without autograd."""
+
+    critic: nn.Module
+    _critic_cols: slice | None
+
+    def value(self, obs: torch.Tensor) -> torch.Tensor:
+        x = obs if self._critic_cols is None else obs[:, self._critic_cols]
+        return self.critic(x).squeeze(-1)
+
+    def rollout_actor(self, rows: int):
+        """The actor for the rollout's per-step forwards (no autograd)."""
+
+        def actor(obs: torch.Tensor, out: torch.Tensor | None = None) -> torch.Tensor:
+            with torch.no_grad():
+                mean = self.action_mean(obs)
+            return mean if out is None else out.copy_(mean)
+
+        return actor
+
+
+class NerveNetPolicy(BodyGraphPolicy):
     """NerveNet-Conv actor over the body graph + MLP critic (see the module docstring)."""
 
     def __init__(self, cfg: PolicyConfig):
@@ -183,20 +205,6 @@ class NerveNetPolicy(nn.Module):
             x = h.index_select(1, getattr(self, f"_nodes_{i}"))
             means.append(self.node_types[t].decoder(x).squeeze(-1))  # [B, n_t]
         return torch.cat(means, dim=1).index_select(1, self._joint_order)
-
-    def value(self, obs: torch.Tensor) -> torch.Tensor:
-        x = obs if self._critic_cols is None else obs[:, self._critic_cols]
-        return self.critic(x).squeeze(-1)
-
-    def rollout_actor(self, rows: int):
-        """The actor for the rollout's per-step forwards (no autograd)."""
-
-        def actor(obs: torch.Tensor, out: torch.Tensor | None = None) -> torch.Tensor:
-            with torch.no_grad():
-                mean = self.action_mean(obs)
-            return mean if out is None else out.copy_(mean)
-
-        return actor
 
     # -- transfer ----------------------------------------------------------------------------
     def transfer_groups(self) -> tuple[dict[str, tuple[str, ...]], dict[str, tuple[str, ...]]]:

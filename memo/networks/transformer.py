@@ -27,7 +27,7 @@ import torch
 from torch import nn
 
 from memo.networks.config import PolicyConfig
-from memo.networks.graph import ROOT, graph_of
+from memo.networks.graph import ROOT, BodyGraphPolicy, graph_of
 from memo.networks.mlp import mlp
 
 METAMORPH_DEFAULTS = {"dim": 64, "layers": 3, "heads": 2, "feedforward": 256, "decoder_hidden": 64}
@@ -43,7 +43,7 @@ def module_depths(module_parent: list[int]) -> list[int]:
     return depth
 
 
-class MetaMorphPolicy(nn.Module):
+class MetaMorphPolicy(BodyGraphPolicy):
     """Transformer actor over module tokens + MLP critic (see the module docstring)."""
 
     def __init__(self, cfg: PolicyConfig):
@@ -127,20 +127,6 @@ class MetaMorphPolicy(nn.Module):
             for i, t in enumerate(self.types)
         ]
         return torch.cat(means, dim=1).index_select(1, self._joint_order)
-
-    def value(self, obs: torch.Tensor) -> torch.Tensor:
-        x = obs if self._critic_cols is None else obs[:, self._critic_cols]
-        return self.critic(x).squeeze(-1)
-
-    def rollout_actor(self, rows: int):
-        """The actor for the rollout's per-step forwards (no autograd)."""
-
-        def actor(obs: torch.Tensor, out: torch.Tensor | None = None) -> torch.Tensor:
-            with torch.no_grad():
-                mean = self.action_mean(obs)
-            return mean if out is None else out.copy_(mean)
-
-        return actor
 
     # -- transfer ----------------------------------------------------------------------------
     def transfer_groups(self) -> tuple[dict[str, tuple[str, ...]], dict[str, tuple[str, ...]]]:
