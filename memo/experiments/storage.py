@@ -36,6 +36,7 @@ import time
 from pathlib import Path
 
 from memo.errors import RunError
+from memo.runs.files import atomic_write_bytes
 
 CHECKPOINT = "checkpoint.json"
 DONE = "experiment-job.json"  # == runner.DONE_MARKER: the same name in a pulled run directory
@@ -86,18 +87,7 @@ class Storage:
         """Write one object whole: readers see the old content or the new, never part of it."""
         path = self._key(key)
         if self.local:
-            target = Path(path)
-            target.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
-            try:
-                with os.fdopen(fd, "wb") as f:
-                    f.write(data)
-                    f.flush()
-                    os.fsync(f.fileno())
-                os.replace(tmp, target)
-            except BaseException:
-                Path(tmp).unlink(missing_ok=True)
-                raise
+            atomic_write_bytes(Path(path), lambda f: f.write(data))
         else:  # one PUT: an object store makes it visible only once it is complete
             self.fs.pipe_file(path, data)
             self._invalidate(path)
