@@ -63,6 +63,12 @@ def _net(hidden: str, master_dim: int, master_input: str = "full", critic_input:
     )
 
 
+def _env_options(broken_joints: str, **options) -> dict:
+    """Env options of a new run: those given, plus the broken joints when any are named."""
+    joints = [j.strip() for j in broken_joints.split(",") if j.strip()]
+    return {**options, **({"broken_joints": joints} if joints else {})}
+
+
 def _check_choice(flag: str, value: str, choices: tuple[str, ...]) -> None:
     if value not in choices:
         raise RunError(f"{flag} must be one of {' | '.join(choices)}, got {value!r}")
@@ -101,6 +107,9 @@ LOCAL_FRAME = typer.Option(
     "module",
     help="joint local obs: world rotation + position from the module's first joint (reference) | root",
 )
+BROKEN_JOINTS = typer.Option(
+    "", help="comma-separated actuated joint names whose motor has no effect (a damaged robot)"
+)
 SEED = typer.Option(0, min=0, help="seed of envs, sampling and initialisation")
 RESUME = typer.Option(False, "--resume", help="continue the run in --out where it stopped")
 QUIET = typer.Option(False, "--quiet", help="no progress bar")
@@ -126,6 +135,7 @@ def train(
     master_input: str = MASTER_INPUT,
     critic_input: str = CRITIC_INPUT,
     local_frame: str = LOCAL_FRAME,
+    broken_joints: str = BROKEN_JOINTS,
     seed: int = SEED,
     resume: bool = RESUME,
     quiet: bool = QUIET,
@@ -148,7 +158,7 @@ def train(
             seed,
             _net(hidden, _task_default(task, "master_dim", master_dim), master_input, critic_input),
             resume,
-            env_options={"local_frame": local_frame},
+            env_options=_env_options(broken_joints, local_frame=local_frame),
             show_progress=not quiet,
         )
     except RunError as err:
@@ -354,6 +364,10 @@ def transfer(
     ),
     master_input: str = MASTER_INPUT,
     critic_input: str = CRITIC_INPUT,
+    broken_joints: str = BROKEN_JOINTS,
+    zero_shot_episodes: int = typer.Option(
+        8, min=0, help="deterministic episodes of the loaded policy before any training (0: skip)"
+    ),
     seed: int = SEED,
     resume: bool = RESUME,
     quiet: bool = QUIET,
@@ -375,6 +389,7 @@ def transfer(
             normalizer=normalizer,
             master_input=master_input,
             critic_input=critic_input,
+            zero_shot_episodes=zero_shot_episodes,
         )
         run = lib.transfer(
             from_run,
@@ -386,6 +401,7 @@ def transfer(
             cfg,
             resume,
             show_progress=not quiet,
+            env_options=_env_options(broken_joints),
         )
     except RunError as err:
         _fail(err)

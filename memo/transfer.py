@@ -23,7 +23,7 @@ from pathlib import Path
 
 import torch
 
-from memo.envs import load_robot, make_env, robot_family
+from memo.envs import load_robot, make_env, new_env_options, robot_family
 from memo.errors import RunError
 from memo.networks import GRAPH_KINDS, NetConfig, PolicyConfig, build_policy, policy_config
 from memo.normalize import RunningNorm
@@ -53,6 +53,9 @@ class TransferConfig:
     normalizer: str = "fresh"  # fresh over every dim (reference) | pooled source local stats
     master_input: str = "full"  # what the new master reads: full obs (reference) | global part
     critic_input: str = "full"
+    # Deterministic episodes of the policy as loaded, before any training (zero_shot.json): the
+    # graph baselines' zero-shot transfer; for MeMo's new master, the untrained start (0: skip).
+    zero_shot_episodes: int = 8
 
     def __post_init__(self):
         if self.log_std_mode not in LOG_STD_MODES:
@@ -191,7 +194,10 @@ def transfer(
     cfg: TransferConfig | None = None,
     resume: bool = False,
     show_progress: bool = True,
+    env_options: dict | None = None,
 ) -> RunDir:
+    """Transfer `from_run`'s modules (or graph policy) to the robot at `robot_path` on `task`.
+    `env_options` are merged over the source run's (e.g. broken joints on the new robot)."""
     robot = load_robot(robot_path)
     src = load_run_checkpoint(from_run)  # the modules' weights are copied, no network built
     src_cfg, src_ckpt = src.policy_config, src.checkpoint
@@ -227,7 +233,7 @@ def transfer(
             seed,
             ppo,
             net,
-            src.config["env_options"],
+            new_env_options({**src.config["env_options"], **(env_options or {})}),
             {"from": str(from_run), **cfg.to_dict()},
         )
     env = make_env(robot, spec.task, spec.ppo.num_envs, spec.seed, spec.env_options)
@@ -252,6 +258,9 @@ def transfer(
     norm = transfer_normalizer(src.norm, src_cfg, pcfg, norm_types, cfg.normalizer, freeze=not cfg.fine_tune)
     trainer = PPO(env, policy, spec.ppo, seed=spec.seed, norm=norm)
     start_or_resume(run, trainer, spec, pcfg, robot, resume)
+    if not resume and cfg.zero_shot_episodes > 0:
+        zero_norm = zero_shot_normalizer(src.norm, src_cfg, pcfg, norm_types)
+        write_zero_shot(run, robot, spec, policy, zero_norm, cfg.zero_shot_episodes)
     run_ppo(
         run,
         trainer,
@@ -261,6 +270,36 @@ def transfer(
         show_progress,
     )
     return run
+
+
+ZERO_SHOT = "zero_shot.json"
+
+
+def zero_shot_normalizer(src_norm: RunningNorm, src: PolicyConfig, dst: PolicyConfig, types) -> RunningNorm:
+    """What the source policy's inputs look like on the new robot, by the source's statistics:
+    its global statistics (the same root state) and each loaded (type, slot)'s pooled local
+    statistics. A fresh normaliser (what training starts from) would feed the pretrained
+    networks raw observations, which is not the policy that was trained."""
+    norm = transfer_normalizer(src_norm, src, dst, types, "pooled", freeze=True)
+    cols = dst.structure.global_columns
+    if src.structure.global_dim == dst.structure.global_dim:
+        norm.mean[cols], norm.var[cols] = src_norm.mean[cols], src_norm.var[cols]
+        norm.count[cols] = src_norm.count[cols]
+    return norm
+
+
+def write_zero_shot(run: RunDir, robot, spec: RunSpec, policy, norm: RunningNorm, episodes: int) -> dict:
+    """Evaluate `policy` as loaded, deterministically, on envs of its own (the training envs
+    and every random stream training draws from are untouched); write run/zero_shot.json."""
+    import json
+
+    from memo.ppo import evaluate
+    from memo.runs import atomic_write_text
+
+    env = make_env(robot, spec.task, min(episodes, 8), spec.seed + 104_729, spec.env_options)
+    result = {**evaluate(env, policy, norm, episodes, seed=spec.seed + 104_729), "step": 0}
+    atomic_write_text(run.path / ZERO_SHOT, json.dumps(result, indent=2))
+    return result
 
 
 def loaded_type_names(run: str | Path) -> list[str]:

@@ -63,29 +63,74 @@ def run(
     )
 
 
+RUNS = typer.Option(
+    None, help="with several specs: where their runs are, RUNS/<name>/<scale> (default runs/experiments)"
+)
+
+
 @app.command()
 def report(
-    spec_path: Path = typer.Argument(..., help="experiment YAML"),
+    spec_paths: list[Path] = typer.Argument(..., help="experiment YAML(s); several: also an overview"),
     scale: str = SCALE,
     root: Path = ROOT,
+    runs: Path = RUNS,
+    out: Path = typer.Option(None, help="with several specs: where the overview goes (default RUNS)"),
     storage: str = STORAGE,
 ):
     """Mean +- std curves per method (PNG, CSV) and the comparison table (Markdown). With
-    --storage, the finished runs are first copied from storage into --root."""
+    --storage, the finished runs are first copied from storage into --root. With several specs,
+    each gets its report and OVERVIEW.md (one table of every pair x method, a grid of curves)
+    is written across them."""
     from memo.experiments import load_experiment
-    from memo.experiments.reporting import write_report
-    from memo.experiments.runner import pull_experiment
-    from memo.experiments.storage import Storage
 
     try:
-        spec = load_experiment(spec_path)
-        where = _root(spec, scale, root)
-        command = f"memo experiment report {spec_path} --scale {scale}" + (f" --root {root}" if root else "")
-        if storage is not None and ("://" in storage or Path(storage).resolve() != where.resolve()):
-            command += f" --storage {storage}"
-            pull_experiment(spec, scale, where, Storage(storage))
-        path = write_report(spec, scale, where, command)
+        specs = [load_experiment(p) for p in spec_paths]
+        if len(specs) > 1 and (root is not None or storage is not None):
+            raise RunError(
+                "--root and --storage name one experiment's runs; with several specs give --runs "
+                "(each spec's runs in RUNS/<name>/<scale>) and report from storage one spec at a time"
+            )
+        if len(specs) == 1:
+            path = _report_one(
+                spec_paths[0], specs[0], scale, root if root else _under(runs, specs[0], scale), storage
+            )
+        else:
+            path = _report_many(spec_paths, specs, scale, runs or Path("runs/experiments"), out)
     except RunError as err:
         _fail(err)
     typer.echo(path.read_text())
     console.print(f"report in {path}")
+
+
+def _under(runs: Path | None, spec, scale: str) -> Path | None:
+    return None if runs is None else runs / spec.name / scale
+
+
+def _report_one(spec_path: Path, spec, scale: str, root: Path | None, storage: str | None) -> Path:
+    from memo.experiments.reporting import write_report
+    from memo.experiments.runner import pull_experiment
+    from memo.experiments.storage import Storage
+
+    where = _root(spec, scale, root)
+    command = f"memo experiment report {spec_path} --scale {scale}" + (f" --root {root}" if root else "")
+    if storage is not None and ("://" in storage or Path(storage).resolve() != where.resolve()):
+        command += f" --storage {storage}"
+        pull_experiment(spec, scale, where, Storage(storage))
+    return write_report(spec, scale, where, command)
+
+
+def _report_many(spec_paths: list[Path], specs, scale: str, runs: Path, out: Path | None) -> Path:
+    from memo.experiments.overview import write_overview
+    from memo.experiments.reporting import write_report
+
+    command = f"memo experiment report {' '.join(map(str, spec_paths))} --scale {scale} --runs {runs}"
+    for path, spec in zip(spec_paths, specs, strict=True):
+        root = runs / spec.name / scale
+        if root.is_dir():
+            try:
+                write_report(
+                    spec, scale, root, f"memo experiment report {path} --scale {scale} --root {root}"
+                )
+            except RunError as err:  # nothing logged yet: the overview names it
+                console.print(f"{spec.name}: {err}")
+    return write_overview(specs, scale, runs, out or runs, command + (f" --out {out}" if out else ""))

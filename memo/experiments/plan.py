@@ -27,7 +27,7 @@ class Job:
     after: tuple[str, ...] = field(default=())  # jobs that must finish first
     method: str = ""
     seed: int | None = None
-    robot: str = ""  # transfer robot name (its file stem) for transfer jobs
+    robot: str = ""  # transfer jobs: the target's name (spec.Target.name: the robot's stem, or robot@task)
     variant: str = ""  # the spec's named settings variant ("" when the spec has none)
 
 
@@ -139,11 +139,12 @@ class _Planner:
         rollout = settings["transfer_rollout_steps"] or b.transfer_rollout_steps or b.rollout_steps
         minibatches = b.transfer_minibatches or b.minibatches
         prefix = f"variants/{variant}/" if variant else ""
-        for robot in spec.transfer_robots:
-            robot_path, robot_name = str(spec.robot_path(robot)), Path(robot).stem
+        for target in spec.targets():
+            robot_path = str(spec.robot_path(target.robot))
+            broken = ["--broken-joints", ",".join(target.broken_joints)] if target.broken_joints else []
             for method in spec.methods:
                 ppo = _ppo_args(b, b.transfer_steps, rollout, minibatches, settings, "transfer")
-                common = ["--task", spec.task, *ppo, "--seed", str(seed)]
+                common = ["--task", target.task, *ppo, "--seed", str(seed), *broken]
                 if method == "rl-mlp":
                     args = [
                         "train",
@@ -161,8 +162,8 @@ class _Planner:
                     if PPO_PRETRAINED.get(method, ("", False))[1]:
                         args.append("--fine-tune")
                     after = (source_of[method],)
-                name = f"{prefix}transfer/{robot_name}/{method}/seed{seed}"
-                self.add(name, args, after, method=method, seed=seed, robot=robot_name, variant=variant)
+                name = f"{prefix}transfer/{target.name}/{method}/seed{seed}"
+                self.add(name, args, after, method=method, seed=seed, robot=target.name, variant=variant)
 
 
 def plan(spec: ExperimentSpec, scale: str, root: Path) -> list[Job]:

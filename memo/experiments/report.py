@@ -379,21 +379,35 @@ def write_curves_csv(path: Path, curves: dict[str, Curve]) -> None:
 
 
 def plot_curves(path: Path, title: str, curves: dict[str, Curve]) -> None:
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4), dpi=120)
+    draw_curves(ax, title, curves)
+    ax.set_ylabel(f"return (no action penalty); dashed: {FINAL_WINDOW}-rollout average")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def pyplot():
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6, 4), dpi=120)
+    return plt
+
+
+def draw_curves(
+    ax, title: str, curves: dict[str, Curve], fontsize: int = 8, colors: dict | None = None
+) -> None:
+    """Each method's mean +- std over seeds, and dashed its FINAL_WINDOW-rollout average.
+    `colors`: method -> colour, so a figure grid gives a method one colour throughout."""
     for method, c in curves.items():
-        (line,) = ax.plot(c.steps, c.mean, label=f"{method} (n={c.seeds})", alpha=0.6)
+        color = (colors or {}).get(method)
+        (line,) = ax.plot(c.steps, c.mean, label=f"{method} (n={c.seeds})", alpha=0.6, color=color)
         ax.fill_between(c.steps, c.mean - c.std, c.mean + c.std, alpha=0.15, color=line.get_color())
         ax.plot(c.steps, smoothed(c), color=line.get_color(), linestyle="--", linewidth=1)
     ax.set_xlabel("environment steps on the transfer robot")
-    ax.set_ylabel(f"return (no action penalty); dashed: {FINAL_WINDOW}-rollout average")
-    ax.set_title(title)
-    ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=fontsize + 2)
+    ax.legend(fontsize=fontsize)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)

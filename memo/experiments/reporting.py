@@ -128,6 +128,38 @@ def success_table(root: Path, jobs_by: dict[str, list[Job]]) -> list[str]:
     return ["\n".join(lines)]
 
 
+def zero_shot_table(root: Path, jobs_by: dict[str, list[Job]]) -> list[str]:
+    """Each transferring method's return before any training on the target (zero_shot.json,
+    written by `memo transfer`), mean +- std over seeds. Empty when no run has one."""
+    from memo.transfer import ZERO_SHOT
+
+    found: dict[str, list[dict]] = {}
+    for method, jobs in jobs_by.items():
+        for job in jobs:
+            path = root / job.name / ZERO_SHOT
+            if path.is_file():
+                found.setdefault(method, []).append(json.loads(path.read_text()))
+    if not found:
+        return []
+    grasp = any("success_rate" in r for rs in found.values() for r in rs)
+    lines = [
+        "Zero-shot: the transferred policy as loaded, before any training on the target (deterministic, "
+        f"{next(iter(found.values()))[0]['episodes']} episodes per seed; return without the action "
+        "penalty, mean +- std over seeds). MeMo's and RL (Modular)'s master is new and untrained "
+        "here; the graph baselines' whole policy is the pretrained one.",
+        "",
+        "| method | zero-shot return |" + (" success |" if grasp else "") + " seeds |",
+        "| --- | --- |" + (" --- |" if grasp else "") + " --- |",
+    ]
+    for method, results in found.items():
+        ev = [r["eval_return"] for r in results]
+        row = f"| {method} | {np.mean(ev):.2f} +- {np.std(ev):.2f} |"
+        if grasp:
+            row += f" {100 * np.mean([r.get('success_rate', 0.0) for r in results]):.0f}% |"
+        lines.append(row + f" {len(results)} |")
+    return ["\n".join(lines)]
+
+
 def commit_line(commits: dict[str, int]) -> str:
     """'runs made at commit(s): ...', flagged when the finished jobs ran different commits."""
     if not commits:
@@ -177,9 +209,72 @@ def _notes(by: dict[str, MethodRuns]) -> list[str]:
     return notes
 
 
+def target_title(spec: ExperimentSpec, name: str) -> str:
+    """'centipede-6 -> centipede-12' (structure), 'centipede-6: locomotion-frozen -> locomotion-gap'
+    (task), with the broken joints counted."""
+    train = Path(spec.train_robot).stem
+    target = next((t for t in spec.targets() if t.name == name), None)
+    if target is None:
+        return f"{train} -> {name}"
+    if target.kind == "task":
+        return f"{train}: {Path(spec.task).stem} -> {Path(target.task).stem}"
+    broken = f" ({len(target.broken_joints)} joints broken)" if target.broken_joints else ""
+    return f"{train} -> {Path(target.robot).stem}{broken}"
+
+
+def _target_line(spec: ExperimentSpec, name: str) -> str:
+    target = next((t for t in spec.targets() if t.name == name), None)
+    line = f"Task `{Path(spec.task).stem}`, {target_title(spec, name)}"
+    if target is not None and target.kind == "task":
+        line = f"Task transfer, {target_title(spec, name)}"
+    if target is not None and target.broken_joints:
+        line += f"; broken joints: {', '.join(f'`{j}`' for j in target.broken_joints)}"
+    return line
+
+
 def _stem(variant: str, robot: str) -> str:
     name = f"{variant}-{robot}" if variant else robot
     return re.sub(r"[^A-Za-z0-9_.-]", "_", name)
+
+
+@dataclass
+class Group:
+    """One (variant, transfer target)'s methods, read: its curves and comparison rows."""
+
+    variant: str
+    robot: str  # the target's name
+    jobs_by: dict[str, list[Job]]
+    by: dict[str, MethodRuns]
+    curves: dict[str, report.Curve]
+    rows: list[report.Row] = field(default_factory=list)  # empty when no run logged a rollout
+    best: str | None = None
+    ratio: report.Ratio | None = None
+
+
+def read_groups(spec: ExperimentSpec, scale: str, root: Path) -> list[Group]:
+    """Every (variant, target) of the plan with its runs read from `root`, in plan order."""
+    groups = []
+    for (variant, robot), jobs_by in transfer_groups(plan(spec, scale, root), spec.methods).items():
+        by = {method: read_method(root, method, jobs) for method, jobs in jobs_by.items()}
+        curves = {m.method: m.curve for m in by.values() if m.curve is not None}
+        group = Group(variant, robot, jobs_by, by, curves)
+        if curves:
+            rows, group.best, group.ratio = report.comparison(curves)
+            group.rows = [
+                report.Row(
+                    r.method,
+                    r.final,
+                    r.final_std,
+                    r.steps_to_best_baseline,
+                    r.seeds,
+                    by[r.method].done,
+                    by[r.method].planned,
+                    r.end,
+                )
+                for r in rows
+            ]
+        groups.append(group)
+    return groups
 
 
 def write_report(spec: ExperimentSpec, scale: str, root: Path, command: str) -> Path:
@@ -189,13 +284,13 @@ def write_report(spec: ExperimentSpec, scale: str, root: Path, command: str) -> 
     b = spec.budget(scale)
     summary_path = root / SUMMARY
     summary = json.loads(summary_path.read_text()) if summary_path.is_file() else {}
-    train = Path(spec.train_robot).stem
-    groups = transfer_groups(plan(spec, scale, root), spec.methods)
-    with_variants = any(variant for variant, _ in groups)
-    robots = {robot for _, robot in groups}
+    groups = read_groups(spec, scale, root)
+    with_variants = any(g.variant for g in groups)
+    robots = {g.robot for g in groups}
     sections, overview, warnings, commits = [], [], [], {}
-    for (variant, robot), jobs_by in groups.items():
-        by = {method: read_method(root, method, jobs) for method, jobs in jobs_by.items()}
+    for g in groups:
+        variant, robot, jobs_by, by, curves = g.variant, g.robot, g.jobs_by, g.by, g.curves
+        rows, best, ratio = g.rows, g.best, g.ratio
         for m in by.values():
             _merge(commits, m.commits)
         where = " / ".join(x for x in (variant, robot) if x)
@@ -205,25 +300,11 @@ def write_report(spec: ExperimentSpec, scale: str, root: Path, command: str) -> 
             for m in by.values()
             if not m.complete
         ]
-        curves = {m.method: m.curve for m in by.values() if m.curve is not None}
-        title = f"{variant}: {train} -> {robot}" if variant else f"{train} -> {robot}"
+        move = target_title(spec, robot)
+        title = f"{variant}: {move}" if variant else move
         if not curves:
             sections += [f"### {title}", "", "No transfer run has logged a rollout yet.", ""]
             continue
-        rows, best, ratio = report.comparison(curves)
-        rows = [
-            report.Row(
-                r.method,
-                r.final,
-                r.final_std,
-                r.steps_to_best_baseline,
-                r.seeds,
-                by[r.method].done,
-                by[r.method].planned,
-                r.end,
-            )
-            for r in rows
-        ]
         group_commits: dict[str, int] = {}
         for m in by.values():
             _merge(group_commits, m.commits)
@@ -231,12 +312,12 @@ def write_report(spec: ExperimentSpec, scale: str, root: Path, command: str) -> 
         transfer_steps = _arg(first, "--steps") or f"{b.transfer_steps}"
         seeds = sorted({j.seed for jobs in jobs_by.values() for j in jobs})
         budget = (
-            (f"Variant `{variant}`. " if variant else "")
-            + f"Task `{spec.task}`, {train} -> {robot}. Budget: expert "
+            (f"Variant `{variant}`. " if variant else "") + f"{_target_line(spec, robot)}. Budget: expert "
             f"{b.expert_steps:,} steps, {b.imitation_iterations} DAgger iterations, transfer "
             f"{int(transfer_steps):,} steps per run; seeds {seeds}."
         )
-        notes = _notes(by) + success_table(root, jobs_by) + [commit_line(group_commits)]
+        notes = _notes(by) + success_table(root, jobs_by) + zero_shot_table(root, jobs_by)
+        notes.append(commit_line(group_commits))
         sections.append(report.markdown_table(title, rows, best, ratio, budget, notes))
         stem = _stem(variant, robot)
         report.plot_curves(out / f"{stem}.png", f"{spec.name}: {where or robot}", curves)

@@ -2,10 +2,19 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 
 from memo.errors import RunError
 from morphogen.errors import SpecError
@@ -106,10 +115,34 @@ OLD_SETTINGS = {
 }
 
 
+class TransferRobot(_Strict):
+    """A transfer robot given as a mapping: the robot, the name its runs go under, and the
+    joints broken on it (the paper's 12-leg centipede with 7 joints broken)."""
+
+    robot: str
+    name: str | None = Field(None, pattern=r"^[a-z0-9][a-z0-9_.-]*$", description="default: the file's stem")
+    broken_joints: tuple[str, ...] = Field((), description="actuated joint names whose motor has no effect")
+
+
+@dataclass(frozen=True)
+class Target:
+    """Where one set of transfer runs goes: a robot (path relative to the spec) on a task, with
+    the env options that differ from the defaults. `name` is its run folder under transfer/."""
+
+    name: str
+    robot: str
+    task: str
+    broken_joints: tuple[str, ...] = ()
+    kind: str = "structure"  # structure (a new robot) | task (the train robot on a new task)
+
+
 class ExperimentSpec(_Strict):
     name: str = Field(pattern=r"^[a-z0-9][a-z0-9_.-]*$")
     train_robot: str
-    transfer_robots: tuple[str, ...] = Field(min_length=1)
+    # Task transfer: the train robot on each of these tasks (built-in names or task files).
+    transfer_tasks: tuple[str, ...] = ()
+    # Structure transfer: each robot on the spec's task.
+    transfer_robots: tuple[str | TransferRobot, ...] = Field((), validate_default=True)
     task: str
     methods: tuple[Method, ...] = Field(min_length=1)
     seeds: tuple[int, ...] = Field(min_length=1)
@@ -120,8 +153,23 @@ class ExperimentSpec(_Strict):
     variants: dict[str, Settings] = Field(default_factory=dict)
     source: str = ""  # the file this spec was read from; robot paths are relative to it
 
+    @field_validator("transfer_robots")
+    @classmethod
+    def _some_target(cls, robots: tuple, info: ValidationInfo) -> tuple:
+        if not robots and not info.data.get("transfer_tasks"):
+            raise ValueError(
+                "no transfer target: give transfer_robots (new robots), transfer_tasks (new tasks), or both"
+            )
+        return robots
+
     @model_validator(mode="after")
     def _check(self) -> ExperimentSpec:
+        names = [t.name for t in self.targets()]
+        repeated = sorted({n for n in names if names.count(n) > 1})
+        if repeated:
+            raise ValueError(
+                f"transfer targets {repeated} appear twice; give each transfer robot a distinct `name:`"
+            )
         if len(set(self.seeds)) != len(self.seeds):
             raise ValueError(f"seeds must be distinct, got {list(self.seeds)}")
         if len(set(self.methods)) != len(self.methods):
@@ -130,6 +178,19 @@ class ExperimentSpec(_Strict):
             if not name or "/" in name or name.startswith("."):
                 raise ValueError(f"variant names must be plain directory names, got {name!r}")
         return self
+
+    def targets(self) -> list[Target]:
+        """Every transfer target: the transfer robots on the task, then the train robot on each
+        transfer task (named `<robot>@<task>`)."""
+        out = []
+        for entry in self.transfer_robots:
+            robot = TransferRobot(robot=entry) if isinstance(entry, str) else entry
+            name = robot.name or Path(robot.robot).stem
+            out.append(Target(name, robot.robot, self.task, robot.broken_joints))
+        train = Path(self.train_robot).stem
+        for task in self.transfer_tasks:
+            out.append(Target(f"{train}@{Path(task).stem}", self.train_robot, task, kind="task"))
+        return out
 
     def settings_by_variant(self) -> dict[str, Settings]:
         """{"": settings} for a spec without variants, else the variants."""
@@ -163,27 +224,56 @@ def load_experiment(path: str | Path) -> ExperimentSpec:
     except ValidationError as err:
         lines = [f"{path}: {'.'.join(map(str, e['loc']))}: {e['msg']}" for e in err.errors()]
         raise RunError("\n".join(lines)) from None
-    for robot in (spec.train_robot, *spec.transfer_robots):
+    for robot in (spec.train_robot, *(t.robot for t in spec.targets())):
         where = spec.robot_path(robot)
         if not (where.is_file() or (where / "partition.json").is_file()):  # a YAML, or an import folder
             raise RunError(
                 f"{path}: robot {robot!r} not found: neither a file nor a `morphogen import` folder "
                 "(paths are relative to the spec file)"
             )
-    return _task_file_resolved(spec, path)
+    spec = spec.model_copy(
+        update={
+            "task": _task_resolved(spec, spec.task, path, "task"),
+            "transfer_tasks": tuple(
+                _task_resolved(spec, t, path, f"transfer_tasks.{i}")
+                for i, t in enumerate(spec.transfer_tasks)
+            ),
+        }
+    )
+    _check_broken_joints(spec, path)
+    return spec
 
 
-def _task_file_resolved(spec: ExperimentSpec, path: Path) -> ExperimentSpec:
+def _task_resolved(spec: ExperimentSpec, task: str, path: Path, field: str) -> str:
     """A task given as a YAML file (not a built-in name) is relative to the spec file, like the
     robots: the jobs get its absolute path, whatever their working directory."""
     from morphogen.tasks.config import TASKS
 
-    if spec.task in TASKS:
-        return spec
-    task_file = spec.robot_path(spec.task)
+    if task in TASKS:
+        return task
+    task_file = spec.robot_path(task)
     if not task_file.is_file():
         raise RunError(
-            f"{path}: task: {spec.task!r} is neither a built-in task ({', '.join(TASKS)}) nor a task "
+            f"{path}: {field}: {task!r} is neither a built-in task ({', '.join(TASKS)}) nor a task "
             "file (paths are relative to the spec file)"
         )
-    return spec.model_copy(update={"task": str(task_file)})
+    return str(task_file)
+
+
+def _check_broken_joints(spec: ExperimentSpec, path: Path) -> None:
+    """Broken joints must be actuated joints of their robot: checked here, before any job runs
+    (each would fail at its start), by building the robot."""
+    from memo.envs import load_robot
+
+    for i, entry in enumerate(spec.transfer_robots):
+        if isinstance(entry, str) or not entry.broken_joints:
+            continue
+        joints = load_robot(spec.robot_path(entry.robot)).partition.joints
+        unknown = [j for j in entry.broken_joints if j not in joints]
+        if unknown:
+            raise RunError(
+                f"{path}: transfer_robots.{i}.broken_joints: {unknown} are not actuated joints of "
+                f"{entry.robot}; its joints: {', '.join(joints)}"
+            )
+        if len(set(entry.broken_joints)) != len(entry.broken_joints):
+            raise RunError(f"{path}: transfer_robots.{i}.broken_joints: a joint is named twice")

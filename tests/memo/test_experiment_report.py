@@ -194,7 +194,7 @@ def test_every_shipped_spec_loads_and_plans_at_every_scale(path, tmp_path):
         jobs = plan(spec, scale, tmp_path)
         transfers = [j for j in jobs if j.robot]
         variants = len(spec.variants) or 1
-        assert len(transfers) == len(spec.methods) * len(spec.seeds) * len(spec.transfer_robots) * variants
+        assert len(transfers) == len(spec.methods) * len(spec.seeds) * len(spec.targets()) * variants
 
 
 # --- the written report, on synthetic experiment roots ---------------------------------------

@@ -1,0 +1,13 @@
+# Task transfer: modules pretrained on centipede-6 walking on flat, slippery ground
+# (locomotion-frozen), transferred to the same robot on rough terrain: ridges, gaps, steps.
+name: centipede-6-task-transfer
+train_robot: ../robots/centipede-6.yaml
+task: locomotion-frozen
+transfer_tasks: [locomotion-ridged, locomotion-gap, locomotion-stepped]
+methods: [memo, rl-mlp, rl-modular, nervenet, metamorph]
+seeds: [0, 1, 2]
+scales:
+  smoke:   {expert_steps: 2048, imitation_iterations: 2, transfer_steps: 2048, num_envs: 4, rollout_steps: 64, minibatches: 4, imitation_steps: 64, validation_episodes: 4}
+  # cpu: the reference's PPO settings (32 minibatches, its transfer rollouts) at budgets for 2 cores
+  cpu:     {expert_steps: 1000000, imitation_iterations: 30, transfer_steps: 300000, num_envs: 8, rollout_steps: 256, transfer_rollout_steps: 256, minibatches: 32}
+  paper:   {expert_steps: 8000000, imitation_iterations: 175, transfer_steps: 4000000, num_envs: 8, rollout_steps: 2048, transfer_rollout_steps: 256}

@@ -1,0 +1,12 @@
+# Task transfer: modules pretrained on claw-4 grasping a cube, transferred to grasping a sphere.
+name: claw-4-cube-to-sphere
+train_robot: ../robots/claw-4.yaml
+task: grasp-cube
+transfer_tasks: [grasp-sphere]
+methods: [memo, rl-mlp, rl-modular, nervenet, metamorph]
+seeds: [0, 1, 2]
+scales:
+  smoke:   {expert_steps: 2048, imitation_iterations: 2, transfer_steps: 2048, num_envs: 4, rollout_steps: 64, minibatches: 4, imitation_steps: 64, validation_episodes: 4}
+  # cpu: the reference's PPO settings (32 minibatches, its transfer rollouts) at budgets for 2 cores
+  cpu:     {expert_steps: 1000000, imitation_iterations: 30, transfer_steps: 300000, num_envs: 16, rollout_steps: 100, transfer_rollout_steps: 100, minibatches: 32}
+  paper:   {expert_steps: 8000000, imitation_iterations: 175, transfer_steps: 4000000, num_envs: 16, rollout_steps: 100, transfer_rollout_steps: 100}

@@ -1,0 +1,204 @@
+"""Transfer targets beyond one robot: task transfer (`transfer_tasks:`), a damaged robot
+(`broken_joints:`), the zero-shot evaluation every transfer writes, and the overview report
+across specs."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from memo.errors import RunError
+from memo.experiments import overview, reporting
+from memo.experiments.plan import plan
+from memo.experiments.runner import DONE_MARKER
+from memo.experiments.spec import load_experiment
+from memo.ppo import PPOConfig
+from memo.transfer import ZERO_SHOT, TransferConfig, transfer
+
+ROOT = Path(__file__).resolve().parents[2]
+ROBOTS = ROOT / "robots"
+SMOKE = "scales:\n  smoke: {expert_steps: 2048, imitation_iterations: 2, transfer_steps: 3000}\n"
+
+
+def _spec(tmp_path, body: str, name="targets"):
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(
+        f"name: {name}\ntrain_robot: {ROBOTS / 'centipede-6.yaml'}\ntask: locomotion-frozen\n"
+        f"methods: [memo, rl-mlp]\nseeds: [0]\n{body}{SMOKE}"
+    )
+    return path
+
+
+def _arg(args, flag):
+    return args[args.index(flag) + 1]
+
+
+def test_task_transfer_trains_the_train_robot_on_each_new_task(tmp_path):
+    path = _spec(tmp_path, "transfer_tasks: [locomotion-ridged, locomotion-gap]\n")
+    spec = load_experiment(path)
+    assert [t.name for t in spec.targets()] == ["centipede-6@locomotion-ridged", "centipede-6@locomotion-gap"]
+    jobs = plan(spec, "smoke", tmp_path / "runs")
+    transfers = {j.name: j for j in jobs if j.robot}
+    assert sorted(transfers) == [
+        f"transfer/centipede-6@{task}/{m}/seed0"
+        for task in ("locomotion-gap", "locomotion-ridged")
+        for m in ("memo", "rl-mlp")
+    ]
+    for job in transfers.values():
+        task = job.robot.split("@")[1]
+        assert _arg(job.args, "--task") == task
+        robot = _arg(job.args, "--to") if job.args[0] == "transfer" else job.args[1]
+        assert Path(robot) == ROBOTS / "centipede-6.yaml"
+    # pretraining is on the spec's task, whatever the targets
+    expert = next(j for j in jobs if j.name == "pretrain/seed0/expert")
+    assert _arg(expert.args, "--task") == "locomotion-frozen"
+
+
+def test_structure_and_task_targets_together_and_pretraining_unchanged(tmp_path):
+    both = load_experiment(
+        _spec(
+            tmp_path, f"transfer_robots: [{ROBOTS / 'centipede-8.yaml'}]\ntransfer_tasks: [locomotion-gap]\n"
+        )
+    )
+    robots_only = load_experiment(_spec(tmp_path, f"transfer_robots: [{ROBOTS / 'centipede-8.yaml'}]\n", "r"))
+    assert [t.name for t in both.targets()] == ["centipede-8", "centipede-6@locomotion-gap"]
+    pre = [(j.name, j.args) for j in plan(both, "smoke", tmp_path) if not j.robot]
+    assert pre == [(j.name, j.args) for j in plan(robots_only, "smoke", tmp_path) if not j.robot]
+
+
+def test_a_spec_without_targets_or_with_a_repeated_target_is_an_error(tmp_path):
+    with pytest.raises(RunError, match=r"targets\.yaml: transfer_robots: .*transfer_tasks"):
+        load_experiment(_spec(tmp_path, ""))
+    twice = f"transfer_robots: [{ROBOTS / 'centipede-8.yaml'}, {ROBOTS / 'centipede-8.yaml'}]\n"
+    with pytest.raises(RunError, match=r"centipede-8.*twice.*name"):
+        load_experiment(_spec(tmp_path, twice))
+    with pytest.raises(RunError, match=r"transfer_tasks\.0: 'no-such-task' is neither a built-in task"):
+        load_experiment(_spec(tmp_path, "transfer_tasks: [no-such-task]\n"))
+
+
+def _broken(tmp_path, joints, name="broken"):
+    body = (
+        f"transfer_robots:\n  - {{robot: {ROBOTS / 'centipede-8.yaml'}, name: centipede-8-broken, "
+        f"broken_joints: [{', '.join(joints)}]}}\n"
+    )
+    return _spec(tmp_path, body, name)
+
+
+def test_broken_joints_are_passed_to_every_transfer_job(tmp_path):
+    joints = ["seg0/left_leg/knee", "seg2/yaw"]
+    spec = load_experiment(_broken(tmp_path, joints))
+    transfers = [j for j in plan(spec, "smoke", tmp_path) if j.robot]
+    assert {j.robot for j in transfers} == {"centipede-8-broken"} and len(transfers) == 2
+    for job in transfers:
+        assert _arg(job.args, "--broken-joints") == ",".join(joints)
+        assert job.name.startswith("transfer/centipede-8-broken/")
+    assert (
+        reporting.target_title(spec, "centipede-8-broken") == "centipede-6 -> centipede-8 (2 joints broken)"
+    )
+
+
+def test_an_unknown_broken_joint_names_the_file_the_field_and_the_joints(tmp_path):
+    path = _broken(tmp_path, ["seg0/left_leg/knee", "seg0/tail"])
+    with pytest.raises(RunError) as err:
+        load_experiment(path)
+    msg = str(err.value)
+    assert str(path) in msg and "transfer_robots.0.broken_joints" in msg and "'seg0/tail'" in msg
+    assert "seg0/left_leg/hip_yaw" in msg  # the joints it could have named
+
+
+def _tiny_transfer(out, zero_shot: int, env_options=None):
+    ppo = PPOConfig(total_steps=1024, num_envs=4, num_steps=128, minibatches=2, epochs=2)
+    cfg = TransferConfig(zero_shot_episodes=zero_shot)
+    torch.manual_seed(0)  # the new master's initialisation, as `memo transfer --seed 0` seeds it
+    return transfer(
+        ROOT / "pretrained/centipede-6",
+        ROBOTS / "centipede-8.yaml",
+        "locomotion-frozen",
+        out,
+        ppo,
+        0,
+        cfg,
+        show_progress=False,
+        env_options=env_options,
+    )
+
+
+def test_zero_shot_is_written_and_leaves_training_as_it_was(tmp_path):
+    with_zs = _tiny_transfer(tmp_path / "a", 4)
+    without = _tiny_transfer(tmp_path / "b", 0)
+    result = json.loads((with_zs.path / ZERO_SHOT).read_text())
+    assert result["episodes"] == 4 and result["step"] == 0 and np.isfinite(result["eval_return"])
+    assert not (without.path / ZERO_SHOT).exists()
+    # the evaluation draws from none of training's random streams
+    assert _learning(with_zs.path) == _learning(without.path)
+
+
+def _learning(run: Path) -> list[list[str]]:
+    """metrics.csv without its timing columns (steps_per_s, collect_s, update_s)."""
+    rows = [line.split(",") for line in (run / "metrics.csv").read_text().splitlines()]
+    keep = [i for i, name in enumerate(rows[0]) if not name.endswith("_s")]
+    return [[row[i] for i in keep] for row in rows]
+
+
+def test_transfer_env_options_merge_over_the_source_runs(tmp_path):
+    run = _tiny_transfer(tmp_path / "c", 0, {"broken_joints": ["seg1/yaw"]})
+    options = run.read_config()["env_options"]
+    assert options["broken_joints"] == ["seg1/yaw"] and options["local_frame"] == "module"
+
+
+def _fake_run(root, job, values, zero_shot=None):
+    run = root / job.name
+    run.mkdir(parents=True, exist_ok=True)
+    lines = ["update,steps,eval_return"] + [f"{i + 1},{(i + 1) * 100},{v}" for i, v in enumerate(values)]
+    (run / "metrics.csv").write_text("\n".join(lines) + "\n")
+    (run / DONE_MARKER).write_text(json.dumps({"name": job.name, "ok": True, "commit": "abc"}))
+    if zero_shot is not None:
+        (run / ZERO_SHOT).write_text(json.dumps({"eval_return": zero_shot, "episodes": 8, "return": 0.0}))
+
+
+def test_report_titles_task_targets_and_gives_the_zero_shot_table(tmp_path):
+    spec = load_experiment(_spec(tmp_path, "transfer_tasks: [locomotion-gap]\n"))
+    root = tmp_path / "runs"
+    for job in (j for j in plan(spec, "smoke", root) if j.robot):
+        memo = job.method == "memo"
+        _fake_run(root, job, np.linspace(1, 30 if memo else 10, 30), 5.0 if memo else None)
+    text = reporting.write_report(spec, "smoke", root, "cmd").read_text()
+    assert "centipede-6: locomotion-frozen -> locomotion-gap" in text
+    assert "Zero-shot" in text and "| memo | 5.00 +- 0.00 | 1 |" in text
+    assert "| rl-mlp | " in text and "| rl-mlp | 0" not in text.split("Zero-shot")[1]
+
+
+def test_overview_has_one_row_per_pair_across_specs_and_a_figure(tmp_path):
+    runs = tmp_path / "runs"
+    specs = [
+        load_experiment(_spec(tmp_path, "transfer_tasks: [locomotion-gap, locomotion-ridged]\n", "tasks")),
+        load_experiment(_broken(tmp_path, ["seg2/yaw"], "damaged")),
+        load_experiment(_spec(tmp_path, f"transfer_robots: [{ROBOTS / 'centipede-8.yaml'}]\n", "not-run")),
+    ]
+    for spec in specs[:2]:
+        for job in (j for j in plan(spec, "smoke", runs / spec.name / "smoke") if j.robot):
+            _fake_run(runs / spec.name / "smoke", job, np.linspace(1, 20 if job.method == "memo" else 10, 30))
+    path = overview.write_overview(specs, "smoke", runs, tmp_path / "out", "memo experiment report ...")
+    text = path.read_text()
+    rows = [line for line in text.splitlines() if line.startswith("| tasks") or line.startswith("| damaged")]
+    assert len(rows) == 3  # two task targets, one damaged robot
+    assert any("locomotion-frozen -> locomotion-ridged" in r for r in rows)
+    assert all("**" in r for r in rows)  # MeMo beats its baseline in every synthetic pair: a ratio
+    assert "not-run" in text.split("No runs yet:")[1]
+    assert (tmp_path / "out/overview.png").stat().st_size > 10_000
+    assert (tmp_path / "out/overview.csv").read_text().count("\n") == 1 + 3 * 2
+
+
+def test_report_cli_refuses_root_with_several_specs(tmp_path):
+    from typer.testing import CliRunner
+
+    from memo.cli import app
+
+    a, b = (
+        _spec(tmp_path, "transfer_tasks: [locomotion-gap]\n", "a"),
+        _spec(tmp_path, "transfer_tasks: [locomotion-gap]\n", "b"),
+    )
+    result = CliRunner().invoke(app, ["experiment", "report", str(a), str(b), "--root", str(tmp_path)])
+    assert result.exit_code == 1 and "--runs" in result.output
