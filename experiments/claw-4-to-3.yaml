@@ -5,6 +5,8 @@ transfer_robots: [../robots/claw-3.yaml]
 task: grasp-cube
 methods: [memo, rl-mlp, rl-modular, nervenet, metamorph]
 seeds: [0, 1, 2]
+# the expert, imitation and baselines' pretraining: claw-4-to-5's runs (pretrained once, transferred to many)
+pretraining_from: claw-4-to-5.yaml
 scales:
   smoke:   {expert_steps: 2048, imitation_iterations: 2, transfer_steps: 2048, num_envs: 4, rollout_steps: 64, minibatches: 4, imitation_steps: 64, validation_episodes: 4}
   # cpu: the reference's PPO settings (32 minibatches, its transfer rollouts) at budgets for 2 cores

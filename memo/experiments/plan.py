@@ -15,6 +15,7 @@ import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from memo.errors import RunError
 from memo.experiments.spec import PPO_PRETRAINED, Budget, ExperimentSpec
 
 IMITATION_ABLATION = {"memo": "none", "memo-no-noise": "no-noise", "memo-l1": "l1"}
@@ -29,6 +30,28 @@ class Job:
     seed: int | None = None
     robot: str = ""  # transfer jobs: the target's name (spec.Target.name: the robot's stem, or robot@task)
     variant: str = ""  # the spec's named settings variant ("" when the spec has none)
+    home: str = ""  # the experiment root its run directory is in, when not this experiment's
+    # (a pretraining shared with another experiment: spec.pretraining_from)
+
+
+def job_dir(root: Path, job: Job) -> Path:
+    """The job's run directory: under its home root, else under the experiment's `root`."""
+    return Path(job.home or root) / job.name
+
+
+def pretraining_home(spec: ExperimentSpec, scale: str, root: Path) -> Path | None:
+    """Where a spec with `pretraining_from` finds its pretraining runs: beside its own root, in
+    the default layout RUNS/<experiment>/<scale>; None for a spec that pretrains its own."""
+    if not spec.pretraining_experiment:
+        return None
+    root = Path(root).absolute()
+    if (root.parent.name, root.name) != (spec.name, scale):
+        raise RunError(
+            f"{spec.source}: pretraining_from needs the default layout RUNS/<experiment>/<scale> to find "
+            f"{spec.pretraining_experiment}'s runs beside this one's; got --root {root} (use "
+            f"RUNS/{spec.name}/{scale})"
+        )
+    return root.parent.parent / spec.pretraining_experiment / scale
 
 
 def _ppo_args(
@@ -76,6 +99,7 @@ class _Planner:
     def __init__(self, spec: ExperimentSpec, scale: str, root: Path):
         self.spec, self.budget, self.root = spec, spec.budget(scale), root
         self.hashed = bool(spec.variants)
+        self.home = pretraining_home(spec, scale, root)
         self.jobs: dict[str, Job] = {}
 
     def add(self, name: str, args: list[str], after: tuple[str, ...] = (), **meta) -> str:
@@ -83,9 +107,14 @@ class _Planner:
         if self.hashed and name.startswith("pretrain/"):
             digest = hashlib.sha256("\0".join(args).encode()).hexdigest()[:8]
             name = f"{name}-{digest}"
+        home = self.home if self.home is not None and name.startswith("pretrain/") else None
         if name not in self.jobs:
-            self.jobs[name] = Job(name, (*args, "--out", str(self.root / name)), after, **meta)
+            out = str((home or self.root) / name)
+            self.jobs[name] = Job(name, (*args, "--out", out), after, home=str(home or ""), **meta)
         return name
+
+    def _dir(self, name: str) -> Path:
+        return job_dir(self.root, self.jobs[name])
 
     def pretrain(self, seed: int, settings: dict, variant: str) -> dict[str, str]:
         """method -> the job name of the run its transfers load (memo variants, rl-modular)."""
@@ -104,7 +133,7 @@ class _Planner:
                 args = [
                     "imitate",
                     "--expert",
-                    str(self.root / expert),
+                    str(self._dir(expert)),
                     "--iterations",
                     str(b.imitation_iterations),
                     "--num-envs",
@@ -157,7 +186,7 @@ class _Planner:
                     ]
                     after: tuple[str, ...] = ()
                 else:
-                    src = str(self.root / source_of[method])
+                    src = str(self._dir(source_of[method]))
                     args = ["transfer", "--from", src, "--to", robot_path, *common, *_transfer_args(settings)]
                     if PPO_PRETRAINED.get(method, ("", False))[1]:
                         args.append("--fine-tune")

@@ -29,7 +29,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from memo.errors import RunError
-from memo.experiments.plan import Job, plan
+from memo.experiments.plan import Job, job_dir, plan
 from memo.experiments.spec import ExperimentSpec
 from memo.experiments.storage import PULLED, CheckpointPusher, Storage, file_lock, scratch_root
 from memo.runs import RunDir, atomic_write_text, check_resumable, read_checkpoint
@@ -43,7 +43,7 @@ def job_status(root: Path, job: Job) -> str:
     """'done', 'interrupted' (a checkpoint but no marker), 'stillborn' (killed before its first
     checkpoint: only the config it wrote at start, nothing to resume; or its checkpoint was
     written by an earlier memo, which --resume refuses) or 'new'."""
-    run = RunDir(root / job.name)
+    run = RunDir(job_dir(root, job))
     if (run.path / DONE_MARKER).is_file():
         return "done"
     if run.has_checkpoint():
@@ -157,18 +157,25 @@ def _run_command(
 
 
 def run_job(job: Job, root: str, threads: int = 1, driver: tuple[str, int] | None = None) -> JobResult:
-    """Run one job's `memo` command to completion in a child process (Ray calls this)."""
+    """Run one job's `memo` command to completion in a child process (Ray calls this).
+
+    Under the job's lock: a pretraining run shared with another experiment (`job.home`) may be
+    wanted by both at once; the second waits for the first, then finds it done and reuses it."""
     if not _alive(driver):
         return JobResult(job.name, False, False, 0.0, 0.0, "", "the experiment that submitted it is gone")
-    root_path = Path(root)
-    status = job_status(root_path, job)
-    if status == "stillborn":  # start over: `memo` refuses to overwrite, and there is nothing to keep
-        shutil.rmtree(root_path / job.name)
-    resumed = status == "interrupted"
-    log = root_path / "logs" / _log_name(job)
-    result = _run_command(job, job.args, log, resumed, threads, driver)
-    if result.ok and _alive(driver):  # an orphan's result is not trusted: the rerun redoes it
-        atomic_write_text(root_path / job.name / DONE_MARKER, json.dumps(asdict(result), indent=2))
+    home = Path(job.home or root)
+    with file_lock(home / ".locks" / (job.name.replace("/", "__") + ".lock")):
+        status = job_status(Path(root), job)
+        if status == "done":  # finished by another experiment meanwhile
+            marker = json.loads((job_dir(Path(root), job) / DONE_MARKER).read_text())
+            return JobResult(**{**marker, "resumed": False, "wall_s": 0.0, "cpu_s": 0.0})
+        if status == "stillborn":  # start over: `memo` refuses to overwrite, and there is nothing to keep
+            shutil.rmtree(home / job.name)
+        resumed = status == "interrupted"
+        log = home / "logs" / _log_name(job)
+        result = _run_command(job, job.args, log, resumed, threads, driver)
+        if result.ok and _alive(driver):  # an orphan's result is not trusted: the rerun redoes it
+            atomic_write_text(home / job.name / DONE_MARKER, json.dumps(asdict(result), indent=2))
     return result
 
 
@@ -327,6 +334,11 @@ def _exclusive(root: Path):
 
 def _run_locked(spec, scale, root, address, num_cpus, progress, store=None, push_every_s=30.0) -> dict:
     jobs = plan(spec, scale, root)
+    if store is not None and spec.pretraining_from is not None:
+        raise RunError(
+            f"{spec.source}: pretraining_from reads another experiment's runs from the disk beside this "
+            "one's; with --storage, run the jobs without it (or give both experiments one spec)"
+        )
     if store is None:
         pending = [j for j in jobs if job_status(root, j) != "done"]
     else:

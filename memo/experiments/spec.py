@@ -151,7 +151,12 @@ class ExperimentSpec(_Strict):
     # Named settings, each a whole run of the plan (the factorial of docs/RESULTS.md); jobs
     # that come out the same in two variants (an expert both use) run once.
     variants: dict[str, Settings] = Field(default_factory=dict)
+    # Reuse another experiment's pretraining (a spec file, relative to this one): the expert,
+    # imitations and baselines' pretraining runs are that experiment's, in its root beside
+    # this one's (RUNS/<its name>/<scale>); pretrained once, transferred to many targets.
+    pretraining_from: str | None = None
     source: str = ""  # the file this spec was read from; robot paths are relative to it
+    pretraining_experiment: str = ""  # set by load_experiment: pretraining_from's experiment name
 
     @field_validator("transfer_robots")
     @classmethod
@@ -241,7 +246,54 @@ def load_experiment(path: str | Path) -> ExperimentSpec:
         }
     )
     _check_broken_joints(spec, path)
+    if spec.pretraining_from is not None:
+        spec = spec.model_copy(update={"pretraining_experiment": _pretraining_source(spec, path).name})
     return spec
+
+
+# The budget fields that pretraining jobs read: equal in two specs that share their pretraining.
+PRETRAIN_BUDGET = (
+    "expert_steps",
+    "imitation_iterations",
+    "num_envs",
+    "rollout_steps",
+    "minibatches",
+    "imitation_steps",
+    "validation_episodes",
+)
+
+
+def _pretraining_source(spec: ExperimentSpec, path: Path) -> ExperimentSpec:
+    """The experiment whose pretraining `spec` reuses, checked to pretrain exactly as `spec`
+    would: same train robot, task and settings, and at every scale of `spec` the same budgets."""
+    where = spec.robot_path(spec.pretraining_from)
+    other = load_experiment(where)
+    field = f"{path}: pretraining_from"
+    if other.pretraining_from is not None:
+        raise RunError(f"{field}: {where} itself reuses {other.pretraining_from}; name that spec instead")
+    if spec.variants or other.variants:
+        raise RunError(f"{field}: specs with settings variants cannot share their pretraining")
+    differ = [
+        name
+        for name, mine, theirs in [
+            ("train_robot", spec.robot_path(spec.train_robot), other.robot_path(other.train_robot)),
+            ("task", spec.task, other.task),
+            ("settings", spec.settings.resolved(), other.settings.resolved()),
+        ]
+        if mine != theirs
+    ]
+    for scale, budget in spec.scales.items():
+        theirs = other.scales.get(scale)
+        if theirs is None:
+            differ.append(f"scales.{scale} (not in {where})")
+            continue
+        differ += [f"scales.{scale}.{k}" for k in PRETRAIN_BUDGET if getattr(budget, k) != getattr(theirs, k)]
+    if differ:
+        raise RunError(
+            f"{field}: {where} pretrains differently ({', '.join(differ)}); make them equal, or drop "
+            "pretraining_from to pretrain this experiment's own"
+        )
+    return other
 
 
 def _task_resolved(spec: ExperimentSpec, task: str, path: Path, field: str) -> str:

@@ -191,7 +191,7 @@ def test_every_shipped_spec_loads_and_plans_at_every_scale(path, tmp_path):
     robot = spec.robot_path(spec.train_robot)
     assert spec.name == path.stem and (robot.is_file() or (robot / "partition.json").is_file())
     for scale in ("smoke", "cpu", "paper"):
-        jobs = plan(spec, scale, tmp_path)
+        jobs = plan(spec, scale, tmp_path / spec.name / scale)  # the layout pretraining_from needs
         transfers = [j for j in jobs if j.robot]
         variants = len(spec.variants) or 1
         assert len(transfers) == len(spec.methods) * len(spec.seeds) * len(spec.targets()) * variants

@@ -202,3 +202,70 @@ def test_report_cli_refuses_root_with_several_specs(tmp_path):
     )
     result = CliRunner().invoke(app, ["experiment", "report", str(a), str(b), "--root", str(tmp_path)])
     assert result.exit_code == 1 and "--runs" in result.output
+
+
+# --- pretraining shared between experiments (pretraining_from) ------------------------------
+
+
+def _sharing(tmp_path, extra="", name="reuser", scales=SMOKE):
+    (tmp_path / "source.yaml").write_text(
+        f"name: source\ntrain_robot: {ROBOTS / 'centipede-6.yaml'}\ntask: locomotion-frozen\n"
+        f"transfer_robots: [{ROBOTS / 'centipede-8.yaml'}]\nmethods: [memo, rl-mlp]\nseeds: [0, 1]\n{SMOKE}"
+    )
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(
+        f"name: {name}\ntrain_robot: {ROBOTS / 'centipede-6.yaml'}\ntask: locomotion-frozen\n"
+        f"transfer_robots: [{ROBOTS / 'centipede-4.yaml'}]\nmethods: [memo, rl-modular]\nseeds: [0]\n"
+        f"pretraining_from: source.yaml\n{extra}{scales}"
+    )
+    return path
+
+
+def test_shared_pretraining_lives_in_the_other_experiments_root(tmp_path):
+    spec = load_experiment(_sharing(tmp_path))
+    runs = tmp_path / "runs"
+    source = plan(load_experiment(tmp_path / "source.yaml"), "smoke", runs / "source" / "smoke")
+    jobs = {j.name: j for j in plan(spec, "smoke", runs / "reuser" / "smoke")}
+    home = runs / "source" / "smoke"
+    for name in ("pretrain/seed0/expert", "pretrain/seed0/memo", "pretrain/seed0/rl-modular"):
+        assert jobs[name].home == str(home) and jobs[name].args[-1] == str(home / name)
+    # the jobs both plan are the same commands, in the same directories
+    for job in source:
+        if job.name in jobs:
+            assert jobs[job.name].args == job.args
+    memo = jobs["transfer/centipede-4/memo/seed0"]
+    assert _arg(memo.args, "--from") == str(home / "pretrain/seed0/memo") and memo.home == ""
+    assert memo.args[-1] == str(runs / "reuser/smoke/transfer/centipede-4/memo/seed0")
+
+
+def test_shared_pretraining_must_pretrain_alike_and_needs_the_default_layout(tmp_path):
+    other = "scales:\n  smoke: {expert_steps: 4096, imitation_iterations: 2, transfer_steps: 3000}\n"
+    with pytest.raises(
+        RunError, match=r"pretraining_from: .*source.yaml pretrains differently \(scales.smoke.expert_steps\)"
+    ):
+        load_experiment(_sharing(tmp_path, scales=other))
+    path = _sharing(tmp_path, name="flat")
+    path.write_text(path.read_text().replace("task: locomotion-frozen", "task: locomotion-flat"))
+    with pytest.raises(RunError, match=r"pretrains differently \(task\)"):
+        load_experiment(path)
+    spec = load_experiment(_sharing(tmp_path))
+    with pytest.raises(RunError, match=r"RUNS/<experiment>/<scale>"):
+        plan(spec, "smoke", tmp_path / "elsewhere")
+
+
+def test_a_shared_job_done_by_the_other_experiment_is_reused_not_rerun(tmp_path):
+    """run_job takes the job's lock, then finds it finished (by the experiment that holds the
+    pretraining) and returns its result without running its command."""
+    from memo.experiments.runner import job_status, run_job
+
+    spec = load_experiment(_sharing(tmp_path))
+    root = tmp_path / "runs" / "reuser" / "smoke"
+    expert = next(j for j in plan(spec, "smoke", root) if j.name == "pretrain/seed0/expert")
+    assert job_status(root, expert) == "new"
+    done = Path(expert.home) / expert.name
+    done.mkdir(parents=True)
+    marker = {"name": expert.name, "ok": True, "resumed": False, "wall_s": 9.0, "cpu_s": 9.0, "log": "l"}
+    (done / DONE_MARKER).write_text(json.dumps(marker))
+    assert job_status(root, expert) == "done"
+    result = run_job(expert, str(root))
+    assert result.ok and result.wall_s == 0.0 and not (root / "logs").exists()
