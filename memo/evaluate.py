@@ -13,21 +13,53 @@ from memo.ppo import evaluate
 from memo.runs import RunDir, load_run_policy
 
 
-def evaluate_run(run_dir, episodes: int = 10, seed: int = 12_345, video: str | Path | None = None) -> dict:
+def evaluate_run(
+    run_dir,
+    episodes: int = 10,
+    seed: int = 12_345,
+    video: str | Path | None = None,
+    options: dict | None = None,
+    checkpoint: str = "best_or_latest",
+) -> dict:
+    """Deterministic returns of a run's policy over `episodes` episodes of envs seeded `seed`.
+
+    options: env options merged over the run's stored ones (e.g. {"obs_noise_std": 0.05}: the
+    same policy evaluated under sensor noise, no further training); checked by EnvOptions, so an
+    unknown or invalid one is a RunError naming the valid ones. checkpoint: which policy, as
+    memo.runs.load_run_checkpoint: "best_or_latest" (`memo eval`'s: what a later stage would
+    use) or "latest" (the policy the run ended with). The result holds the options it ran under.
+    """
     cfg = RunDir.existing(run_dir).read_config()
+    env_options = merged_env_options(cfg["env_options"], options)
     if video is not None:
         _check_video_path(Path(video))  # before the evaluation: nothing is written for nothing
     robot = load_robot(cfg["robot"])
-    loaded = load_run_policy(run_dir, robot)
-    env = make_env(robot, cfg["task"], min(episodes, 8), seed, cfg["env_options"])
+    loaded = load_run_policy(run_dir, robot, checkpoint)
+    env = make_env(robot, cfg["task"], min(episodes, 8), seed, env_options)
     result = evaluate(env, loaded.policy, loaded.norm, episodes, seed=seed)
     result["step"] = int(loaded.checkpoint.get("global_step", 0))
+    result["checkpoint"] = loaded.path.name
+    if options:
+        result["options"] = dict(options)
     if video is not None:
         record_video(
-            make_env(robot, cfg["task"], 1, seed, cfg["env_options"]), loaded.policy, loaded.norm, Path(video)
+            make_env(robot, cfg["task"], 1, seed, env_options), loaded.policy, loaded.norm, Path(video)
         )
         result["video"] = str(video)
     return result
+
+
+def merged_env_options(stored: dict, override: dict | None) -> dict:
+    """The run's env options with `override` over them, checked by EnvOptions (RunError if an
+    option is unknown or out of range)."""
+    from morphogen.envs.options import EnvOptions
+
+    merged = {**stored, **(override or {})}
+    try:
+        EnvOptions.from_kwargs(merged)
+    except (TypeError, ValueError) as err:
+        raise RunError(f"evaluation env options: {err}") from None
+    return merged
 
 
 def _check_video_path(path: Path) -> None:

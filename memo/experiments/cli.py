@@ -1,4 +1,4 @@
-"""`memo experiment run|report`: parses arguments and calls memo.experiments."""
+"""`memo experiment run|report|robustness`: parses arguments and calls memo.experiments."""
 
 from __future__ import annotations
 
@@ -89,3 +89,47 @@ def report(
         _fail(err)
     typer.echo(path.read_text())
     console.print(f"report in {path}")
+
+
+@app.command()
+def robustness(
+    spec_path: Path = typer.Argument(..., help="experiment YAML"),
+    scale: str = SCALE,
+    root: Path = ROOT,
+    episodes: int = typer.Option(16, help="deterministic episodes per run and condition"),
+    seed: int = typer.Option(
+        12_345, help="seed of the evaluation envs, and of the draw of the broken joints"
+    ),
+):
+    """Every finished transfer run's final policy under sensor noise, no joint velocities, 50%
+    actuators and 10% broken joints, no further training: one table per pair (docs/ROBUSTNESS.md).
+    Results are cached in each run's directory; a rerun evaluates only what is new."""
+    from memo.experiments import load_experiment
+    from memo.experiments.robustness import CSV_NAME, write_robustness
+
+    def progress(p, done, total):
+        if p.skipped:
+            line = f"[{done}/{total}] {p.name}: skipped, {p.skipped}"
+        else:
+            line = (
+                f"[{done}/{total}] {p.name} (step {p.step:,}): {p.evaluated} conditions evaluated, "
+                f"{p.cached} cached, {p.wall_s:.0f} s"
+            )
+        console.print(escape(line), soft_wrap=True, highlight=False)
+
+    try:
+        spec = load_experiment(spec_path)
+        where = _root(spec, scale, root)
+        command = f"memo experiment robustness {spec_path} --scale {scale}" + (
+            f" --root {root}" if root else ""
+        )
+        command += f" --episodes {episodes} --seed {seed}"
+        path, skipped = write_robustness(spec, scale, where, command, episodes, seed, progress)
+    except RunError as err:
+        _fail(err)
+    typer.echo(path.read_text())
+    if skipped:
+        console.print(
+            f"[yellow]{len(skipped)} unfinished transfer job(s) skipped[/yellow] (named in the table)"
+        )
+    console.print(f"robustness table in {path}, per-seed rows in {where / CSV_NAME}", soft_wrap=True)

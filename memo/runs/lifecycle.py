@@ -170,21 +170,28 @@ class LoadedPolicy(RunCheckpoint):
         return self.policy.cfg
 
 
-def load_run_checkpoint(run_dir: str | Path, robot=None) -> RunCheckpoint:
+CHECKPOINT_CHOICES = ("best_or_latest", "latest")
+
+
+def load_run_checkpoint(run_dir: str | Path, robot=None, checkpoint: str = "best_or_latest") -> RunCheckpoint:
     """A run's checkpoint, without building its network (which would draw from torch's global
-    generator); with `robot`, checked to be that robot's."""
+    generator); with `robot`, checked to be that robot's. `checkpoint`: "best_or_latest" (what a
+    later stage uses: best.pt when the run kept one, as imitation does) or "latest" (the policy
+    the run ended with: latest.pt)."""
     run = RunDir.existing(run_dir)
-    path = run.best_or_latest_path()
+    if checkpoint not in CHECKPOINT_CHOICES:
+        raise RunError(f"checkpoint must be one of {list(CHECKPOINT_CHOICES)}, got {checkpoint!r}")
+    path = run.latest if checkpoint == "latest" else run.best_or_latest_path()
     ckpt = read_checkpoint(path)
     if robot is not None:
         check_robot(robot, ckpt["robot"]["partition"], str(path))
     return RunCheckpoint(run.read_config(), ckpt, path)
 
 
-def load_run_policy(run_dir: str | Path, robot=None) -> LoadedPolicy:
-    """A run's checkpoint and its policy, built (this draws from torch's global generator, as
-    any network construction does) and loaded, in eval mode."""
-    found = load_run_checkpoint(run_dir, robot)
+def load_run_policy(run_dir: str | Path, robot=None, checkpoint: str = "best_or_latest") -> LoadedPolicy:
+    """A run's checkpoint (see `load_run_checkpoint`) and its policy, built (this draws from
+    torch's global generator, as any network construction does) and loaded, in eval mode."""
+    found = load_run_checkpoint(run_dir, robot, checkpoint)
     policy = build_policy(found.policy_config)
     policy.load_state_dict(found.checkpoint["policy"])
     return LoadedPolicy(found.config, found.checkpoint, found.path, policy.eval())
