@@ -40,9 +40,9 @@ import numpy as np
 
 from memo.errors import RunError
 from memo.experiments.plan import Job, plan
-from memo.experiments.reporting import commit_line, job_commit, transfer_groups
+from memo.experiments.reporting import commit_line, job_commit, target_title, transfer_groups
 from memo.experiments.runner import DONE_MARKER, code_commit
-from memo.experiments.spec import ExperimentSpec
+from memo.experiments.spec import ExperimentSpec, Target
 from memo.runs import RunDir, atomic_write_text, read_checkpoint
 
 # Observations are raw (the policy's normaliser comes after the noise). Their entries are of
@@ -77,9 +77,13 @@ def broken_joints(joints: tuple[str, ...] | list[str], seed: int) -> tuple[str, 
     return tuple(joints[i] for i in sorted(picked))
 
 
-def conditions(joints: tuple[str, ...] | list[str], seed: int) -> list[Condition]:
-    """The fixed conditions for a target robot with actuated `joints` (partition order)."""
-    broken = broken_joints(joints, seed)
+def conditions(
+    joints: tuple[str, ...] | list[str], seed: int, already: tuple[str, ...] = ()
+) -> list[Condition]:
+    """The fixed conditions for a target robot with actuated `joints` (partition order);
+    `already`: the joints broken on the target as trained (a damaged-robot target), which stay
+    broken and are not drawn again."""
+    broken = (*already, *broken_joints([j for j in joints if j not in already], seed))
     return [
         Condition("clean", "the task as trained", {}),
         Condition(
@@ -170,16 +174,17 @@ class Group:
     variant: str
     robot: str
     conditions: list[Condition]
-    broken: tuple[str, ...]
+    broken: tuple[str, ...]  # drawn for the broken-joints condition
     n_joints: int
+    already: tuple[str, ...] = ()  # broken on the target as trained (spec broken_joints)
     results: dict[str, dict[int, dict[str, dict]]] = field(default_factory=dict)  # method -> seed -> cond
     planned: dict[str, int] = field(default_factory=dict)  # method -> planned seeds
     steps: dict[str, list[int]] = field(default_factory=dict)  # method -> each seed's checkpoint step
     commits: dict[str, int] = field(default_factory=dict)
 
 
-def _robot_paths(spec: ExperimentSpec) -> dict[str, Path]:
-    return {Path(r).stem: spec.robot_path(r) for r in spec.transfer_robots}
+def _targets(spec: ExperimentSpec) -> dict[str, Target]:
+    return {t.name: t for t in spec.targets()}
 
 
 def _joints(path: Path) -> tuple[str, ...]:
@@ -209,13 +214,15 @@ def run_robustness(
     if episodes < 1:
         raise RunError(f"--episodes must be >= 1, got {episodes}")
     groups_by = transfer_groups(plan(spec, scale, root), spec.methods)
-    robots = _robot_paths(spec)
-    joints = {robot: _joints(robots[robot]) for robot in {r for _, r in groups_by}}
+    targets = _targets(spec)
+    joints = {name: _joints(spec.robot_path(targets[name].robot)) for name in {r for _, r in groups_by}}
     total = sum(len(jobs) for by in groups_by.values() for jobs in by.values())
     groups, skipped, i = [], [], 0
     for (variant, robot), by in groups_by.items():
-        conds = conditions(joints[robot], seed)
-        group = Group(variant, robot, conds, broken_joints(joints[robot], seed), len(joints[robot]))
+        already = targets[robot].broken_joints
+        conds = conditions(joints[robot], seed, already)
+        drawn = tuple(j for j in conds[-1].options["broken_joints"] if j not in already)
+        group = Group(variant, robot, conds, drawn, len(joints[robot]), already)
         for method, jobs in by.items():
             group.planned[method] = len(jobs)
             group.results[method], group.steps[method] = {}, []
@@ -278,6 +285,12 @@ def group_markdown(group: Group, title: str, episodes: int, seed: int, commits: 
         "",
         f"Broken joints ({len(group.broken)} of {group.n_joints} actuated joints, drawn with seed {seed}): "
         + ", ".join(f"`{j}`" for j in group.broken)
+        + (
+            f", on top of the {len(group.already)} broken on the target as trained: "
+            + ", ".join(f"`{j}`" for j in group.already)
+            if group.already
+            else ""
+        )
         + ".",
         "",
         "| method | seeds evaluated | checkpoint step | "
@@ -311,7 +324,6 @@ def markdown(
     episodes: int,
     seed: int,
 ) -> str:
-    train = Path(spec.train_robot).stem
     commits: dict[str, int] = {}
     for g in groups:
         for c, n in g.commits.items():
@@ -341,7 +353,8 @@ def markdown(
             "",
         ]
     for g in groups:
-        title = f"{g.variant}: {train} -> {g.robot}" if g.variant else f"{train} -> {g.robot}"
+        move = target_title(spec, g.robot)
+        title = f"{g.variant}: {move}" if g.variant else move
         lines.append(group_markdown(g, title, episodes, seed, commits=len(groups) > 1))
     return "\n".join(lines).rstrip("\n") + "\n"
 

@@ -269,3 +269,13 @@ def test_a_shared_job_done_by_the_other_experiment_is_reused_not_rerun(tmp_path)
     assert job_status(root, expert) == "done"
     result = run_job(expert, str(root))
     assert result.ok and result.wall_s == 0.0 and not (root / "logs").exists()
+
+
+def test_robustness_keeps_a_damaged_targets_broken_joints_and_draws_others():
+    from memo.experiments.robustness import conditions
+
+    joints = tuple(f"j{i}" for i in range(30))
+    conds = {c.name: c.options for c in conditions(joints, 7, already=("j3", "j4"))}
+    broken = conds["broken joints 10%"]["broken_joints"]
+    assert broken[:2] == ["j3", "j4"] and len(broken) == 2 + 3 and len(set(broken)) == 5
+    assert conds["clean"] == {}  # as trained: the run's own options, its broken joints included
