@@ -172,16 +172,25 @@ def _imitation_cfg(
     penalty_form="reference",
     stochastic_rollouts=False,
     clip_labels=False,
+    penalty_coef=None,
 ):
-    """The imitation settings; lr, batch size and D not given are the reference's for `task`."""
+    """The imitation settings; lr, batch size and D not given are the reference's for `task`,
+    the penalty's weight not given ImitationConfig's for the ablation."""
     from memo.imitation import ImitationConfig
 
     lr = _task_default(task, "imitation_lr", lr)
     batch_size = _task_default(task, "imitation_batch", batch_size)
     net = _net("64,64", _task_default(task, "master_dim", master_dim), master_input, critic_input)
 
-    if ablation not in ("none", "no-noise", "l1", "l2"):
-        raise RunError(f"unknown ablation {ablation!r}; expected none | no-noise | l1 | l2")
+    if ablation not in ABLATIONS:
+        raise RunError(f"unknown ablation {ablation!r}; expected {' | '.join(ABLATIONS)}")
+    coef = {}
+    if penalty_coef is not None:
+        if ablation not in ("l1", "l2", "jacobian"):
+            raise RunError(
+                f"--penalty-coef is the weight of --ablation l1 | l2 | jacobian, not of {ablation}"
+            )
+        coef = {"jacobian_coef" if ablation == "jacobian" else "penalty_coef": penalty_coef}
     try:
         return ImitationConfig(
             iterations=iterations,
@@ -190,12 +199,13 @@ def _imitation_cfg(
             lr=lr,
             batch_size=batch_size,
             noise_std=0.0 if ablation != "none" else noise_std,
-            penalty=ablation if ablation in ("l1", "l2") else "none",
+            penalty=ablation if ablation in ("l1", "l2", "jacobian") else "none",
             penalty_form=penalty_form,
             val_episodes=val_episodes,
             stochastic_rollouts=stochastic_rollouts,
             clip_labels=clip_labels,
             net=net,
+            **coef,
         )
     except ValueError as err:
         raise RunError(str(err)) from None
@@ -221,7 +231,16 @@ CLIP_LABELS = typer.Option(
     False, "--clip-labels/--raw-labels", help="clip expert labels to [-1, 1] (reference: no)"
 )
 NOISE = typer.Option(1.0, help="std of the noise on the master output")
-ABLATION = typer.Option("none", help="none | no-noise | l1 | l2 (penalty on the master signal, no noise)")
+ABLATIONS = ("none", "no-noise", "l1", "l2", "jacobian")
+ABLATION = typer.Option(
+    "none",
+    help="none | no-noise | l1 | l2 (penalty on the master signal, no noise) | jacobian (penalty on "
+    "d(module actions)/d(master signal), no noise)",
+)
+PENALTY_COEF = typer.Option(
+    None,
+    help="weight of the ablation's penalty (default: 1e-3 for l1 / l2, 1.0 for jacobian; memo.imitation)",
+)
 VAL = typer.Option(50, min=1, help="held-out expert episodes for model selection")
 
 
@@ -236,6 +255,7 @@ def imitate(
     batch_size: int = IL_BATCH,
     noise_std: float = NOISE,
     ablation: str = ABLATION,
+    penalty_coef: float = PENALTY_COEF,
     penalty_form: str = PENALTY_FORM,
     val_episodes: int = VAL,
     master_dim: int = typer.Option(None, help="master width D (default: 128 locomotion, 64 grasp)"),
@@ -271,6 +291,7 @@ def imitate(
             penalty_form,
             stochastic_rollouts,
             clip_labels,
+            penalty_coef,
         )
         run = lib.imitate(expert, out, cfg, seed, resume, show_progress=not quiet)
     except RunError as err:

@@ -5,7 +5,9 @@ visited state with the expert's deterministic action, adds it to the dataset and
 epoch of Adam on the NLL of the expert action under the modular policy, with Gaussian noise of
 `noise_std` on the master output. The model with the best NLL on a held-out set of expert
 trajectories (evaluated without noise) is kept as checkpoints/best.pt.
-Ablations: `noise_std=0` (no noise); `penalty="l1"|"l2"` on the master signal instead.
+Ablations: `noise_std=0` (no noise); `penalty="l1"|"l2"` on the master signal instead, or
+`penalty="jacobian"` on the modules' sensitivity to it (the squared Frobenius norm of
+d(actions)/d(master output), estimated by a random projection).
 """
 
 from __future__ import annotations
@@ -36,6 +38,8 @@ from memo.runs import (
     save_torch,
 )
 
+PENALTIES = ("none", "l1", "l2", "jacobian")
+
 
 @dataclass
 class ImitationConfig:
@@ -47,10 +51,19 @@ class ImitationConfig:
     lr: float = 2e-3  # 7e-3 for the claw
     batch_size: int = 1024  # 512 for the claw
     noise_std: float = 1.0  # std of the Gaussian added to the master output (0 = off)
-    penalty: str = "none"  # none | l1 | l2 on the master output (ablations)
+    penalty: str = "none"  # none | l1 | l2 on the master output | jacobian (ablations)
     # Neither the public code nor the paper's text we could read gives the ablations' weight
     # (the code's default is 0 and it ships noise runs only): 1e-3 is ours.
     penalty_coef: float = 1e-3
+    # The Jacobian penalty's weight w: w * (1/2) ||d(actions)/d(master output)||_F^2 per sample
+    # (the reference's `--jac-weight` times its JacobianReg, which has the 1/2; its default is 0
+    # too, and no run it ships uses one). 1.0 is ours: to second order, noise of std s on the
+    # master output adds (s^2 / 2) ||diag(1 / action std) J||_F^2 to the NLL, plus a term in
+    # the residual that vanishes as the fit gets exact (Bishop 1995, "Training with noise is
+    # equivalent to Tikhonov regularization"), so w = s^2 = 1 is the penalty imitation's
+    # noise_std = 1.0 stands for at unit action std (the learned std falls below 1, which makes
+    # the noise's own penalty the stronger of the two).
+    jacobian_coef: float = 1.0
     # "reference": L1 = w * sum |m| over the whole [L*D] master output, L2 = w * ||m||_2 (not
     # squared), each averaged over the batch (the code's il_utils.py); "per_module": this
     # project's earlier form, L1 averaged over modules and L2 squared per module.
@@ -72,8 +85,10 @@ class ImitationConfig:
             self.noise_std >= 0 and math.isfinite(self.noise_std)
         ):
             raise ValueError(f"lr must be > 0 and noise_std >= 0, got {self.lr} and {self.noise_std}")
-        if self.penalty not in ("none", "l1", "l2"):
-            raise ValueError(f"penalty must be none, l1 or l2, got {self.penalty!r}")
+        if self.penalty not in PENALTIES:
+            raise ValueError(f"penalty must be one of {', '.join(PENALTIES)}, got {self.penalty!r}")
+        if not (self.jacobian_coef >= 0 and math.isfinite(self.jacobian_coef)):
+            raise ValueError(f"jacobian_coef must be a finite number >= 0, got {self.jacobian_coef}")
         if self.penalty_form not in ("reference", "per_module"):
             raise ValueError(f"penalty_form must be 'reference' or 'per_module', got {self.penalty_form!r}")
 
@@ -93,6 +108,8 @@ def master_penalty(master: torch.Tensor, cfg: ImitationConfig) -> torch.Tensor:
     """The L1 / L2 ablations' penalty on the noise-free master output [B, L, D] (scalar)."""
     if cfg.penalty == "none":
         return master.new_zeros(())
+    if cfg.penalty == "jacobian":
+        raise ValueError("the Jacobian penalty needs the modules' output: jacobian_penalty()")
     if cfg.penalty_form == "per_module":
         per_module = master.abs().sum(-1) if cfg.penalty == "l1" else master.pow(2).sum(-1)
         return cfg.penalty_coef * per_module.mean()
@@ -101,21 +118,80 @@ def master_penalty(master: torch.Tensor, cfg: ImitationConfig) -> torch.Tensor:
     return cfg.penalty_coef * per_sample.mean()
 
 
+def unit_projections(
+    rows: int, dim: int, gen: torch.Generator | None, out: torch.Tensor | None = None
+) -> torch.Tensor:
+    """rows independent vectors uniform on the unit sphere of R^dim [rows, dim] (normalised
+    normal draws from `gen`, into `out` when given)."""
+    v = torch.randn(rows, dim, generator=gen) if out is None else out.normal_(generator=gen)
+    return v.div_(torch.linalg.vector_norm(v, dim=1, keepdim=True))
+
+
+def jacobian_sq_norm_estimate(mean: torch.Tensor, chunks: torch.Tensor, proj: torch.Tensor) -> torch.Tensor:
+    """Unbiased estimates [B] of ||J_b||_F^2, J_b = d mean[b] / d chunks[b], the Jacobian of a
+    sample's action mean [A] w.r.t. its master output [L, D]: A * ||v_b^T J_b||^2 with v_b =
+    proj[b] uniform on the unit sphere (E[v v^T] = I / A; Hoffman, Roberts & Yaida 2019, "Robust
+    Learning with Jacobian Regularization"; one projection per step, as they and the reference
+    code use). One vector-Jacobian product gives every sample's, and in it every module's
+    block: row b of mean depends on row b of chunks only, and a module's actions on its own
+    chunk only, so v^T J is [B, L, D] with module m's block v_m^T J_m in chunk m. mean must be
+    computed from chunks by differentiable-twice ops (not the fused module stack), and the
+    estimate is differentiable (create_graph) so a penalty on it trains."""
+    (vjp,) = torch.autograd.grad(mean, chunks, proj, create_graph=True)
+    return mean.shape[1] * vjp.pow(2).sum(dim=(1, 2))
+
+
+def jacobian_penalty(
+    mean: torch.Tensor, chunks: torch.Tensor, proj: torch.Tensor, coef: float
+) -> torch.Tensor:
+    """The Jacobian ablation's penalty: coef * (1/2) * the batch mean of ||J_b||_F^2, estimated
+    (jacobian_sq_norm_estimate). The 1/2 is the reference's (its JacobianReg: "(1/2) tr
+    |dy/dx|^2", weighted by `--jac-weight`), so coef means what the reference's weight does."""
+    return coef * 0.5 * jacobian_sq_norm_estimate(mean, chunks, proj).mean()
+
+
+def _jacobian_loss(student, obs, labels, chunks, noise, proj, cfg: ImitationConfig) -> torch.Tensor:
+    """NLL (with noise on the master output when `noise` is given: noise_std * the draw) + the
+    Jacobian penalty at the noise-free master output [B, L, D] `chunks`, as the L1/L2 penalties
+    are on it."""
+    # The penalty's modules in plain torch ops (modules_output_reference): the fused module
+    # stack's backward is hand-written and once_differentiable, so a create_graph gradient
+    # through it comes back detached (tested: no error, no grad_fn) and the penalty would
+    # train nothing. Here its gradient is exact.
+    clean = student.modules_output_reference(obs, chunks)
+    penalty = jacobian_penalty(clean, chunks, proj, cfg.jacobian_coef)
+    mean = clean if noise is None else student.modules_output(obs, noise.add_(chunks))
+    return -gaussian_log_prob(labels, mean, student.log_std).mean() + penalty
+
+
 # -- the loss ------------------------------------------------------------------------------------
 def imitation_loss(student, obs, labels, cfg: ImitationConfig, gen: torch.Generator | None) -> torch.Tensor:
     """NLL of expert actions labels [B, A] under the student at obs [B, obs_dim], with noise
-    on the master output and the optional L1/L2 master-signal penalty. Scalar."""
+    on the master output and the optional L1/L2/Jacobian penalty. Scalar. Draws from `gen`:
+    the noise [B, L, D] (noise_std > 0), then the Jacobian penalty's projections [B, A]."""
+    if cfg.penalty == "jacobian":
+        chunks = student.master_output(obs)
+        noise = None
+        if cfg.noise_std > 0:
+            noise = torch.randn(chunks.shape, generator=gen, dtype=chunks.dtype) * cfg.noise_std
+        proj = unit_projections(len(obs), student.cfg.act_dim, gen)
+        return _jacobian_loss(student, obs, labels, chunks, noise, proj, cfg)
     mean, master = student.action_mean(obs, noise_std=cfg.noise_std, generator=gen, return_master=True)
     loss = -gaussian_log_prob(labels, mean, student.log_std).mean()
     return loss + master_penalty(master, cfg) if cfg.penalty != "none" else loss
 
 
-def noisy_loss(student, obs, labels, noise: torch.Tensor | None, cfg: ImitationConfig) -> torch.Tensor:
+def noisy_loss(
+    student, obs, labels, noise: torch.Tensor | None, cfg: ImitationConfig, proj: torch.Tensor | None = None
+) -> torch.Tensor:
     """imitation_loss with the master's noise given: noise = noise_std * (the [B, L, D] normal
-    draw student.action_mean would make), or None when noise_std is 0. The same operations as
+    draw student.action_mean would make), or None when noise_std is 0, and with the Jacobian
+    penalty's projections proj [B, A] (unit_projections' draw). The same operations as
     imitation_loss on the same values (tests/memo/test_imitation_speed_paths.py); `noise` is
     overwritten with the noisy master output."""
     chunks = student.master_output(obs)
+    if cfg.penalty == "jacobian":
+        return _jacobian_loss(student, obs, labels, chunks, noise, proj, cfg)
     # action_mean's chunks + noise_std * eps, added into noise's buffer (addition commutes)
     noisy = chunks if noise is None else noise.add_(chunks)
     mean = student.modules_output(obs, noisy)
@@ -147,8 +223,8 @@ def train_epoch(
     perm = torch.randperm(len(obs), generator=gen)
     losses = []
     with _Minibatches(student, obs, labels, perm, cfg, gen, threaded=prefetch) as batches:
-        for x, y, noise in batches:
-            loss = noisy_loss(student, x, y, noise, cfg)
+        for x, y, noise, proj in batches:
+            loss = noisy_loss(student, x, y, noise, cfg, proj)
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()
@@ -157,7 +233,8 @@ def train_epoch(
 
 
 class _Minibatches:
-    """An epoch's minibatches (obs rows, label rows, noise_std * normal draw or None), in
+    """An epoch's minibatches (obs rows, label rows, noise_std * normal draw or None, the
+    Jacobian penalty's projections or None), in
     `depth` sets of buffers allocated once per epoch (a fresh 9 MB noise tensor per minibatch
     paid its page faults again), prepared on a worker thread when `threaded`, else on the
     caller's when it asks. The caller asks for minibatch k once minibatch k - 1's step is done:
@@ -169,11 +246,13 @@ class _Minibatches:
         self.starts = list(range(0, len(obs), cfg.batch_size))
         rows = min(cfg.batch_size, len(obs))
         noise_shape = (rows, student.n_modules, student.master_dim) if cfg.noise_std > 0 else None
+        jacobian = cfg.penalty == "jacobian"
         self.slots = [
             (
                 torch.empty(rows, obs.shape[1], dtype=obs.dtype),
                 torch.empty(rows, labels.shape[1], dtype=labels.dtype),
                 None if noise_shape is None else torch.empty(noise_shape),
+                torch.empty(rows, student.cfg.act_dim) if jacobian else None,
             )
             for _ in range(min(depth if threaded else 1, len(self.starts)))
         ]
@@ -184,17 +263,19 @@ class _Minibatches:
         """Minibatch k into slot k % depth (on the worker: one task at a time, in order)."""
         if self.pool is not None:
             torch.set_flush_denormal(True)  # the worker's own flag, as train() sets the caller's
-        x, y, noise = self.slots[k % len(self.slots)]
+        x, y, noise, proj = self.slots[k % len(self.slots)]
         idx = self.perm[self.starts[k] : self.starts[k] + self.cfg.batch_size]
         m = len(idx)
         torch.index_select(self.obs, 0, idx, out=x[:m])
         torch.index_select(self.labels, 0, idx, out=y[:m])
-        if noise is None:
-            return x[:m], y[:m], None
-        noise = noise[:m].normal_(generator=self.gen)
-        if self.cfg.noise_std != 1.0:  # x * 1.0 is x
-            noise.mul_(self.cfg.noise_std)
-        return x[:m], y[:m], noise.detach()  # a fresh alias: noisy_loss's add_ joins it to the graph
+        if noise is not None:
+            noise = noise[:m].normal_(generator=self.gen)
+            if self.cfg.noise_std != 1.0:  # x * 1.0 is x
+                noise.mul_(self.cfg.noise_std)
+            noise = noise.detach()  # a fresh alias: noisy_loss's add_ joins it to the graph
+        if proj is not None:  # drawn after the noise, as imitation_loss draws them
+            proj = unit_projections(m, proj.shape[1], self.gen, out=proj[:m])
+        return x[:m], y[:m], noise, proj
 
     def __enter__(self):
         if self.pool is not None:

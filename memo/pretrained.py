@@ -91,6 +91,16 @@ def _policy_flags(net: dict) -> str:
     return f"--master-dim {net['master_dim']} {inputs}"
 
 
+def _penalty_coef_flag(im: dict) -> str:
+    """` --penalty-coef W` where the run's penalty weight is not ImitationConfig's default."""
+    from memo.imitation import ImitationConfig
+
+    key = "jacobian_coef" if im["penalty"] == "jacobian" else "penalty_coef"
+    if im["penalty"] == "none" or im.get(key, getattr(ImitationConfig, key)) == getattr(ImitationConfig, key):
+        return ""
+    return f" --penalty-coef {im[key]}"
+
+
 def _ppo_flags(p: dict) -> str:
     horizon = p.get("lr_horizon_steps")
     return (
@@ -115,7 +125,7 @@ def made_by(config: dict, run_path: Path) -> list[str]:
             f"memo imitate --expert {_rel(config['expert'])} --out {_rel(run_path)} --iterations {im['iterations']} "
             f"--steps-per-iter {im['steps_per_iter']} --num-envs {im['num_envs']} --lr {im['lr']} "
             f"--batch-size {im['batch_size']} --noise-std {im['noise_std']} --ablation {ablation} "
-            f"--penalty-form {im.get('penalty_form', 'per_module')} {rollouts} {labels} "
+            f"--penalty-form {im.get('penalty_form', 'per_module')}{_penalty_coef_flag(im)} {rollouts} {labels} "
             f"--val-episodes {im['val_episodes']} {_policy_flags(im['net'])} --seed {config['seed']}"
         )
         return lines

@@ -100,9 +100,10 @@ def test_transfer_resume_after_death_equals_uninterrupted(tmp_path, monkeypatch,
     _kill_resume_and_compare(tmp_path, monkeypatch, cmd, kill_after=1)
 
 
-def test_imitate_resume_after_death_equals_uninterrupted(tmp_path, monkeypatch, modular_run):
+@pytest.mark.parametrize("ablation", ["none", "jacobian"])
+def test_imitate_resume_after_death_equals_uninterrupted(tmp_path, monkeypatch, modular_run, ablation):
     cmd = ["imitate", "--expert", modular_run, "--iterations", 4, "--steps-per-iter", 16]
-    cmd += ["--num-envs", 2, "--val-episodes", 2, "--batch-size", 32, "--quiet"]
+    cmd += ["--num-envs", 2, "--val-episodes", 2, "--batch-size", 32, "--ablation", ablation, "--quiet"]
     _kill_resume_and_compare(tmp_path, monkeypatch, cmd, kill_after=2)
     best = [
         torch.load(d / "checkpoints/best.pt", weights_only=False)

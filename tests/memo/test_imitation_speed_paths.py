@@ -22,6 +22,7 @@ from memo.imitation import (
     noisy_loss,
     rollout,
     train_epoch,
+    unit_projections,
 )
 from memo.networks import NetConfig, PolicyConfig, build_policy
 from memo.normalize import RunningNorm
@@ -96,7 +97,7 @@ def _same_params(a, b) -> bool:
 
 # -- the tests -----------------------------------------------------------------------------------
 @pytest.mark.parametrize("noise_std", [1.0, 0.5, 0.0])
-@pytest.mark.parametrize("penalty", ["none", "l1", "l2"])
+@pytest.mark.parametrize("penalty", ["none", "l1", "l2", "jacobian"])
 def test_noisy_loss_is_imitation_loss(noise_std, penalty):
     env = _env()
     student = _policy(env, "modular")
@@ -107,7 +108,8 @@ def test_noisy_loss_is_imitation_loss(noise_std, penalty):
     noise = None
     if noise_std > 0:
         noise = torch.randn((50, student.n_modules, student.master_dim), generator=g).mul_(noise_std)
-    assert torch.equal(noisy_loss(student, obs, labels, noise, cfg), want)
+    proj = unit_projections(50, env.act_dim, g) if penalty == "jacobian" else None  # after the noise
+    assert torch.equal(noisy_loss(student, obs, labels, noise, cfg, proj), want)
 
 
 @pytest.mark.parametrize(
@@ -118,6 +120,8 @@ def test_noisy_loss_is_imitation_loss(noise_std, penalty):
         (300, 64, 0.0, "l1"),  # no noise: the generator draws the permutation only
         (40, 64, 1.0, "none"),  # fewer rows than one minibatch
         (200, 16, 1.0, "none"),  # more minibatches than the worker's buffers, many times
+        (300, 64, 0.0, "jacobian"),  # the projections drawn on the worker, the noise's way
+        (200, 64, 0.5, "jacobian"),  # noise, then projections, per minibatch
     ],
 )
 @pytest.mark.parametrize("prefetch", [False, True])
