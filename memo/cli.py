@@ -50,16 +50,27 @@ def _ppo(
         raise RunError(str(err)) from None
 
 
-def _net(hidden: str, master_dim: int, master_input: str = "full", critic_input: str = "full"):
+def _net(
+    hidden: str,
+    master_dim: int,
+    master_input: str = "full",
+    critic_input: str = "full",
+    master_noise: float = 0.0,
+):
+    import math
+
     from memo.networks import NetConfig
 
     _check_choice("--master-input", master_input, INPUT_CHOICES)
     _check_choice("--critic-input", critic_input, INPUT_CHOICES)
+    if not (master_noise >= 0 and math.isfinite(master_noise)):
+        raise RunError(f"--master-noise must be a finite number >= 0, got {master_noise}")
     return NetConfig(
         hidden=tuple(int(h) for h in hidden.split(",")),
         master_dim=master_dim,
         master_input=master_input,
         critic_input=critic_input,
+        master_noise=master_noise,
     )
 
 
@@ -125,6 +136,11 @@ def train(
     master_dim: int = typer.Option(None, help="modular: master width D (default: 128 locomotion, 64 grasp)"),
     master_input: str = MASTER_INPUT,
     critic_input: str = CRITIC_INPUT,
+    master_noise: float = typer.Option(
+        0.0,
+        help="modular: std of the Gaussian noise on the master output in PPO's rollouts and update, "
+        "never at evaluation (the ablation 'noise during RL'; imitation's is 1.0)",
+    ),
     local_frame: str = LOCAL_FRAME,
     seed: int = SEED,
     resume: bool = RESUME,
@@ -138,6 +154,8 @@ def train(
 
     try:
         _check_choice("--policy", policy, KINDS)
+        if master_noise and policy != "modular":
+            raise RunError(f"--master-noise is for --policy modular (a {policy} policy has no master)")
         torch.manual_seed(seed)  # network initialisation
         run = lib.train(
             robot,
@@ -146,7 +164,13 @@ def train(
             out,
             _ppo(steps, num_envs, num_steps, minibatches, epochs, lr, lr_horizon, value_clip, adv_norm),
             seed,
-            _net(hidden, _task_default(task, "master_dim", master_dim), master_input, critic_input),
+            _net(
+                hidden,
+                _task_default(task, "master_dim", master_dim),
+                master_input,
+                critic_input,
+                master_noise,
+            ),
             resume,
             env_options={"local_frame": local_frame},
             show_progress=not quiet,

@@ -207,13 +207,17 @@ MINIBATCH_KEYS = ("obs", "actions", "logp", "adv", "returns")  # what the losses
 
 
 def policy_loss(
-    policy: nn.Module, mb: dict[str, torch.Tensor], cfg: PPOConfig
+    policy: nn.Module, mb: dict[str, torch.Tensor], cfg: PPOConfig, gen: torch.Generator | None = None
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """Clipped surrogate - entropy bonus on one minibatch of [M, ...] tensors: the actor's part.
 
     mb["adv"] comes normalised (over the rollout or the minibatch, cfg.adv_norm) when cfg.norm_adv.
-    Returns (loss, detached [pg_loss, approx_kl, clipfrac])."""
-    mean = policy.action_mean(mb["obs"])
+    A modular policy trained with noise on its master output (policy.master_noise > 0, the
+    "noise during RL" ablation) gets a fresh draw from `gen` in this forward, as dropout would:
+    the log-prob of a stored action is then taken under another draw than the one it was
+    sampled under (see PPO.collect). Returns (loss, detached [pg_loss, approx_kl, clipfrac])."""
+    noise = getattr(policy, "master_noise", 0.0)
+    mean = policy.action_mean(mb["obs"], noise, gen) if noise > 0 else policy.action_mean(mb["obs"])
     logp = gaussian_log_prob(mb["actions"], mean, policy.log_std)
     log_ratio = logp - mb["logp"]
     ratio = log_ratio.exp()
@@ -256,10 +260,10 @@ def value_loss(policy: nn.Module, mb: dict[str, torch.Tensor], cfg: PPOConfig) -
 
 
 def ppo_loss(
-    policy: nn.Module, mb: dict[str, torch.Tensor], cfg: PPOConfig
+    policy: nn.Module, mb: dict[str, torch.Tensor], cfg: PPOConfig, gen: torch.Generator | None = None
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """Clipped surrogate + value loss - entropy bonus. Returns (loss, detached STAT_NAMES [4])."""
-    pi_loss, pi_stats = policy_loss(policy, mb, cfg)
+    pi_loss, pi_stats = policy_loss(policy, mb, cfg, gen)
     v_loss = value_loss(policy, mb, cfg)
     return pi_loss + cfg.vf_coef * v_loss, _stats(pi_stats, v_loss)
 
@@ -495,7 +499,7 @@ class PPO:
         with torch.inference_mode():
             # The loop runs on caches the physics has just evicted, so each step makes few
             # calls: compiled loops for the numpy work, one preallocated actor for the torch.
-            normalize, actor = self._rollout_normalizer(), policy.rollout_actor(N)
+            normalize, actor = self._rollout_normalizer(), self._rollout_actor(N)
             log_std = policy.log_std
             std = log_std.exp().numpy()
             for t in range(T):
@@ -528,6 +532,21 @@ class PPO:
         )
         buf["adv"], buf["returns"] = adv, returns
         return {k: v for k, v in buf.items() if k != "means"}, episodes
+
+    def _rollout_actor(self, N: int):
+        """The policy's rollout actor; for a modular policy trained with noise on its master
+        output (policy.master_noise > 0: the ablation "noise injected during RL instead of IL",
+        the RL-trained counterpart of imitation's noise_std), a fresh draw from self.gen at
+        every step, so the actions are sampled, and their log-probs taken, under it.
+
+        The update (policy_loss) draws afresh again, as a dropout-trained policy would: the
+        ratio compares the stored log-prob (the rollout's draw) with one under a new draw, so
+        it is not 1 on the first minibatch. That is the plain reading of "noise injected
+        during RL", and what the reference code does (`train_rl.py` sets the noise before each
+        rollout when `--use-noise` without SNI; `algo/ppo.py` sets it again around each
+        minibatch's `evaluate_actions`; `GaussianNoise` draws anew in every forward)."""
+        noise = getattr(self.policy, "master_noise", 0.0)
+        return self.policy.rollout_actor(N, noise, self.gen) if noise > 0 else self.policy.rollout_actor(N)
 
     def _rollout_buffers(self, T: int, N: int, obs_dim: int, act_dim: int) -> tuple[dict, dict]:
         """Rollout tensors [T, N, ...] and numpy arrays of the env's raw outputs, allocated once.
@@ -654,11 +673,11 @@ class PPO:
         collapse when anything else runs on the cores, docs/MEMO.md.)"""
         cfg = self.cfg
         if self._critic_thread is None:
-            loss, mb_stats = ppo_loss(self.policy, mb, cfg)
+            loss, mb_stats = ppo_loss(self.policy, mb, cfg, self.gen)
             loss.backward()
             return mb_stats
         critic = self._critic_thread.submit(_value_backward, self.policy, mb, cfg)
-        pi_loss, pi_stats = policy_loss(self.policy, mb, cfg)
+        pi_loss, pi_stats = policy_loss(self.policy, mb, cfg, self.gen)
         pi_loss.backward()
         return _stats(pi_stats, critic.result())
 

@@ -91,6 +91,11 @@ def _policy_flags(net: dict) -> str:
     return f"--master-dim {net['master_dim']} {inputs}"
 
 
+def _master_noise_flag(net: dict) -> str:
+    """` --master-noise S` for a run trained with noise on its master output, else nothing."""
+    return f" --master-noise {net['master_noise']}" if net.get("master_noise") else ""
+
+
 def _penalty_coef_flag(im: dict) -> str:
     """` --penalty-coef W` where the run's penalty weight is not ImitationConfig's default."""
     from memo.imitation import ImitationConfig
@@ -132,7 +137,8 @@ def made_by(config: dict, run_path: Path) -> list[str]:
     frame = config["env_options"].get("local_frame", "root")
     return [
         f"memo {config['stage']} {_rel(config['robot'])} --task {config['task']} --policy {config['policy']} "
-        f"{_ppo_flags(config['ppo'])} {_policy_flags(config['net'])} --local-frame {frame} "
+        f"{_ppo_flags(config['ppo'])} {_policy_flags(config['net'])}{_master_noise_flag(config['net'])} "
+        f"--local-frame {frame} "
         f"--seed {config['seed']} --out {_rel(run_path)}"
     ]
 

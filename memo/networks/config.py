@@ -7,6 +7,7 @@ objects: every index the modular policy uses is read from them, never re-derived
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
@@ -35,7 +36,12 @@ class PolicyConfig:
     defaults where absent) and their body graph in extra["graph"].
 
     master_input / critic_input (modular): "full" (the reference code: MLPBase on the whole
-    observation) or "global" (the root / palm state only: this project's earlier choice)."""
+    observation) or "global" (the root / palm state only: this project's earlier choice).
+
+    master_noise (modular): the std of the Gaussian noise PPO adds to the master output while it
+    trains this policy, in its rollouts and in its update's forwards (the ablation "noise
+    injected during RL instead of IL"); never in action_mean's default, so never at evaluation.
+    0 (the default, and what configs written before it hold): no noise."""
 
     kind: str
     obs_dim: int
@@ -46,6 +52,7 @@ class PolicyConfig:
     log_std_init: float = 0.0
     master_input: str = "full"
     critic_input: str = "full"
+    master_noise: float = 0.0
     partition: Partition | None = None  # modular only
     structure: ObservationStructure | None = None  # modular only
     extra: dict[str, Any] = field(default_factory=dict)
@@ -54,6 +61,10 @@ class PolicyConfig:
         for name in ("master_input", "critic_input"):
             if getattr(self, name) not in INPUTS:
                 raise ValueError(f"{name} must be one of {INPUTS}, got {getattr(self, name)!r}")
+        if not (self.master_noise >= 0 and math.isfinite(self.master_noise)):
+            raise ValueError(f"master_noise must be a finite number >= 0, got {self.master_noise}")
+        if self.master_noise and self.kind != "modular":
+            raise ValueError(f"master_noise is the modular policy's (a {self.kind} policy has no master)")
         if self.kind in ("modular", *GRAPH_KINDS) and (self.partition is None or self.structure is None):
             raise ValueError(f"a {self.kind} policy config needs the partition and the observation structure")
         if self.kind in GRAPH_KINDS and "graph" not in self.extra:
@@ -93,7 +104,8 @@ class PolicyConfig:
 @dataclass
 class NetConfig:
     """Network sizes (the paper's: D = 128 locomotion, 64 grasping) and what the modular
-    policy's master and critic read ("full" observation, the reference; or "global" part)."""
+    policy's master and critic read ("full" observation, the reference; or "global" part), and
+    the noise PPO adds to its master output while training it (PolicyConfig.master_noise)."""
 
     hidden: tuple[int, ...] = (64, 64)
     master_dim: int = 128
@@ -101,6 +113,7 @@ class NetConfig:
     log_std_init: float = 0.0
     master_input: str = "full"
     critic_input: str = "full"
+    master_noise: float = 0.0  # run configs written before it hold none: 0
 
     @classmethod
     def from_dict(cls, d: dict) -> NetConfig:
@@ -128,6 +141,7 @@ def policy_config(kind: str, env, net: NetConfig) -> PolicyConfig:
         log_std_init=net.log_std_init,
         master_input=net.master_input,
         critic_input=net.critic_input,
+        master_noise=net.master_noise,
         partition=env.robot.partition if modular else None,
         structure=env.observation_structure if modular else None,
         extra=extra,

@@ -74,6 +74,8 @@ class ModularPolicy(nn.Module):
             )
         d, n_mod = cfg.master_dim, len(part.modules)
         self.n_modules, self.master_dim = n_mod, d
+        # The std PPO trains this policy with on its master output (cfg.master_noise; 0: none).
+        self.master_noise = float(cfg.master_noise)
         self._master_cols = None if cfg.master_input == "full" else struct.global_slice
         self._critic_cols = None if cfg.critic_input == "full" else struct.global_slice
         master_in = struct.size if cfg.master_input == "full" else struct.global_dim
@@ -181,23 +183,28 @@ class ModularPolicy(nn.Module):
         x = obs if self._critic_cols is None else obs[:, self._critic_cols]
         return self.critic(x).squeeze(-1)
 
-    def rollout_actor(self, rows: int):
+    def rollout_actor(self, rows: int, noise_std: float = 0.0, generator: torch.Generator | None = None):
         """The actor as it is now, for the rollout's per-step forwards: obs [rows, obs_dim] ->
         mean (into out). The master runs as a FrozenMLP (as the MLP policy's actor does) and the
-        module stack without autograd: the values of action_mean to float rounding."""
+        module stack without autograd: the values of action_mean to float rounding. With
+        noise_std > 0, each call adds a fresh draw of N(0, noise_std^2) [rows, L, D] from
+        `generator` to the master output, as action_mean(obs, noise_std, generator) does."""
         if not ModularPolicy.fused:
 
             def reference_actor(obs: torch.Tensor, out: torch.Tensor | None = None) -> torch.Tensor:
-                mean = self.action_mean(obs)
+                mean = self.action_mean(obs, noise_std, generator) if noise_std > 0 else self.action_mean(obs)
                 return mean if out is None else out.copy_(mean)
 
             return reference_actor
         master = FrozenMLP(self.master, rows)
         weights = tuple(p.detach() for p in self._stack_weights())
         cols, shape = self._master_cols, (rows, self.n_modules, self.master_dim)
+        eps = torch.empty(shape) if noise_std > 0 else None
 
         def actor(obs: torch.Tensor, out: torch.Tensor | None = None) -> torch.Tensor:
             chunks = master(obs if cols is None else obs[:, cols]).view(shape)
+            if eps is not None:  # into the master's own output buffer: it is rewritten each call
+                chunks.add_(eps.normal_(generator=generator).mul_(noise_std))
             mean = stack_forward(chunks, obs, self.stack, weights)[0]
             return mean if out is None else out.copy_(mean)
 

@@ -1,6 +1,9 @@
-"""The paper's Jacobian ablation of MeMo: a Jacobian penalty instead of noise during imitation
-(`memo imitate --ablation jacobian`)."""
+"""The paper's last two MeMo ablations: a Jacobian penalty instead of noise during imitation
+(`memo imitate --ablation jacobian`, the spec method memo-jacobian), and noise on the master
+output during RL instead of imitation (`memo train --policy modular --master-noise S`,
+rl-modular-noise)."""
 
+import contextlib
 import copy
 import csv
 import sys
@@ -8,7 +11,7 @@ import sys
 import numpy as np
 import pytest
 import torch
-from fake_env import fake_partition
+from fake_env import FakeEnv, fake_partition
 from typer.testing import CliRunner
 
 from memo.cli import app
@@ -21,13 +24,15 @@ from memo.imitation import (
     unit_projections,
 )
 from memo.networks import PolicyConfig, build_policy
-from memo.runs import RunDir
+from memo.networks.modular import reference_forward
+from memo.ppo import PPO, PPOConfig, evaluate, policy_loss
+from memo.runs import RunDir, read_checkpoint
 from morphogen.envs.structure import ObservationStructure
 
 R = "robots/centipede-4.yaml"
 
 
-def _modular(d=8, seed=0):
+def _modular(master_noise=0.0, d=8, seed=0):
     """A tiny modular policy on the fake partition (two 2-joint legs and a 1-joint body)."""
     p = fake_partition()
     s = ObservationStructure.from_partition(p, 3, 2)
@@ -37,6 +42,7 @@ def _modular(d=8, seed=0):
         act_dim=s.n_joints,
         master_dim=d,
         module_hidden=(8, 8),
+        master_noise=master_noise,
         partition=p,
         structure=s,
     )
@@ -196,12 +202,138 @@ def test_jacobian_loss_adds_the_penalty_to_the_nll():
         ImitationConfig(penalty="jacobian", jacobian_coef=-1.0)
 
 
+# -- noise during RL -----------------------------------------------------------------------------
+def test_master_noise_is_stored_and_old_configs_read_as_none():
+    policy, _ = _modular(master_noise=1.0)
+    d = policy.cfg.to_dict()
+    assert d["master_noise"] == 1.0 and PolicyConfig.from_dict(d).master_noise == 1.0
+    del d["master_noise"]  # a config written before the setting
+    assert PolicyConfig.from_dict(d).master_noise == 0.0
+    with pytest.raises(ValueError, match="no master"):
+        PolicyConfig(kind="mlp", obs_dim=3, act_dim=2, master_noise=1.0)
+    with pytest.raises(ValueError, match="master_noise"):
+        _modular(master_noise=-0.5)
+
+
+@pytest.mark.parametrize("fused", [True, False])
+def test_the_rollout_actor_draws_noise_and_action_mean_stays_deterministic(fused):
+    noisy, s = _modular(master_noise=1.0)
+    clean, _ = _modular(master_noise=0.0)  # the same weights (seed)
+    obs = torch.randn(8, s.size)
+    with torch.inference_mode(), contextlib.nullcontext() if fused else reference_forward():
+        _check_rollout_actor(noisy, clean, obs)
+
+
+def _check_rollout_actor(noisy, clean, obs):
+    assert torch.equal(noisy.action_mean(obs), clean.action_mean(obs))  # evaluation: no noise
+    assert torch.equal(noisy.rollout_actor(8)(obs), clean.rollout_actor(8)(obs))
+    actor = noisy.rollout_actor(8, 1.0, torch.Generator().manual_seed(3))
+    first, second = actor(obs).clone(), actor(obs).clone()
+    assert not torch.allclose(first, clean.action_mean(obs)) and not torch.allclose(first, second)
+    # each call: the master output + a fresh N(0, 1) draw [8, L, D], as action_mean's noise
+    g = torch.Generator().manual_seed(3)
+    assert torch.allclose(first, noisy.action_mean(obs, 1.0, g), atol=1e-5)
+    assert torch.allclose(second, noisy.action_mean(obs, 1.0, g), atol=1e-5)
+
+
+def _ppo(master_noise, seed=0):
+    env = FakeEnv(num_envs=4, seed=seed)
+    policy, _ = _modular(master_noise=master_noise, seed=seed)
+    cfg = PPOConfig(total_steps=64 * 4 * 2, num_envs=4, num_steps=64, minibatches=4, epochs=2)
+    return PPO(env, policy, cfg, seed=seed)
+
+
+def test_ppo_without_master_noise_is_the_path_of_a_policy_without_the_setting():
+    a, b = _ppo(0.0), _ppo(0.0)
+    del b.policy.master_noise  # as a policy that never had it: getattr's default
+    for _ in range(2):
+        ra, rb = a.iterate(), b.iterate()
+        assert {k: v for k, v in ra.items() if not k.endswith("_s")} == {
+            k: v for k, v in rb.items() if not k.endswith("_s")
+        }
+    assert all(torch.equal(p, q) for p, q in zip(a.policy.parameters(), b.policy.parameters(), strict=True))
+
+
+def test_ppo_with_master_noise_acts_and_updates_noisily_and_evaluates_without():
+    noisy, clean = _ppo(1.0), _ppo(0.0)
+    noisy._reset()  # what iterate() does first
+    rollout, _ = noisy.collect()
+    means = noisy._buffers["means"].view(-1, noisy.env.act_dim)
+    with torch.no_grad():
+        det = noisy.policy.action_mean(rollout["obs"].view(-1, noisy.env.obs_dim))
+    assert not torch.allclose(means, det, atol=1e-3)  # the rollout's actions: under the noise
+    # the update's forward draws afresh, from the trainer's generator
+    mb = {k: v.reshape(-1, *v.shape[2:])[:64] for k, v in rollout.items()}
+    with torch.no_grad():
+        l1 = policy_loss(noisy.policy, mb, noisy.cfg, torch.Generator().manual_seed(0))[0]
+        l2 = policy_loss(noisy.policy, mb, noisy.cfg, torch.Generator().manual_seed(1))[0]
+        l0 = policy_loss(clean.policy, mb, clean.cfg, torch.Generator().manual_seed(0))[0]
+    assert l1 != l2 and l1 != l0
+    # evaluation: the mean action, no noise: the same returns as the same weights without it
+    clean.policy.load_state_dict(noisy.policy.state_dict())
+    got = evaluate(FakeEnv(num_envs=2, seed=5), noisy.policy, noisy.norm, 4)
+    want = evaluate(FakeEnv(num_envs=2, seed=5), clean.policy, noisy.norm, 4)
+    assert got == want
+
+
+def test_ppo_with_master_noise_is_reproducible_from_its_seed():
+    a, b = _ppo(1.0, seed=4), _ppo(1.0, seed=4)
+    for _ in range(2):
+        a.iterate(), b.iterate()
+    assert all(torch.equal(p, q) for p, q in zip(a.policy.parameters(), b.policy.parameters(), strict=True))
+
+
 # -- the commands --------------------------------------------------------------------------------
 def run(*args):
     return CliRunner().invoke(app, [str(a) for a in args])
 
 
 TINY = ["--num-envs", "2", "--num-steps", "256", "--minibatches", "2", "--epochs", "1", "--quiet"]
+
+
+def test_train_with_master_noise_resumes_with_it_and_transfers_without(tmp_path):
+    src = tmp_path / "noisy"
+    r = run("train", R, "--policy", "modular", "--master-noise", 1.0, "--steps", 2048, "--out", src, *TINY)
+    assert r.exit_code == 0, r.output
+    run_dir = RunDir.existing(src)
+    assert run_dir.read_config()["net"]["master_noise"] == 1.0
+    assert read_checkpoint(run_dir.latest)["policy_config"]["master_noise"] == 1.0
+    # --resume continues with the stored std (a flag given now is not the run's)
+    r = run("train", R, "--policy", "modular", "--steps", 2560, "--out", src, "--resume", *TINY)
+    assert r.exit_code == 0, r.output
+    ckpt = read_checkpoint(run_dir.latest)
+    assert ckpt["global_step"] == 2560 and ckpt["policy_config"]["master_noise"] == 1.0
+    # evaluation is deterministic: the same return twice in one process
+    first, second = run("eval", src, "--episodes", 2), run("eval", src, "--episodes", 2)
+    assert first.exit_code == 0 and first.output == second.output, first.output
+    # transfer: the new master trains without noise
+    out = tmp_path / "t"
+    r = run("transfer", "--from", src, "--to", "robots/centipede-6.yaml", "--steps", 512, "--out", out, *TINY)
+    assert r.exit_code == 0, r.output
+    assert RunDir.existing(out).read_config()["net"]["master_noise"] == 0.0
+    assert read_checkpoint(RunDir.existing(out).latest)["policy_config"]["master_noise"] == 0.0
+
+
+def test_master_noise_is_refused_where_there_is_no_master(tmp_path):
+    r = run(
+        "train", R, "--policy", "mlp", "--master-noise", 1.0, "--steps", 512, "--out", tmp_path / "x", *TINY
+    )
+    assert r.exit_code == 1 and "--policy modular" in r.output
+    r = run(
+        "train",
+        R,
+        "--policy",
+        "modular",
+        "--master-noise",
+        -1,
+        "--steps",
+        512,
+        "--out",
+        tmp_path / "y",
+        *TINY,
+    )
+    assert r.exit_code == 1 and "--master-noise" in r.output
+    assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()
 
 
 def test_imitate_with_the_jacobian_ablation(tmp_path):

@@ -89,9 +89,13 @@ def _kill_resume_and_compare(tmp_path, monkeypatch, cmd: list, kill_after: int) 
     assert_same_run(tmp_path / "full", tmp_path / "cut")
 
 
-@pytest.mark.parametrize("policy", ["mlp", "modular"])
-def test_train_resume_after_death_equals_uninterrupted(tmp_path, monkeypatch, policy):
-    cmd = ["train", R, "--policy", policy, "--steps", 64 * 5, *TINY]
+@pytest.mark.parametrize(
+    ("policy", "extra"),
+    [("mlp", []), ("modular", []), ("modular", ["--master-noise", 1.0])],
+    ids=["mlp", "modular", "modular-master-noise"],
+)
+def test_train_resume_after_death_equals_uninterrupted(tmp_path, monkeypatch, policy, extra):
+    cmd = ["train", R, "--policy", policy, "--steps", 64 * 5, *extra, *TINY]
     _kill_resume_and_compare(tmp_path, monkeypatch, cmd, kill_after=2)
 
 
