@@ -15,9 +15,14 @@ import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from memo.experiments.spec import PPO_PRETRAINED, Budget, ExperimentSpec
+from memo.experiments.spec import PPO_PRETRAIN_MASTER_NOISE, PPO_PRETRAINED, Budget, ExperimentSpec
 
-IMITATION_ABLATION = {"memo": "none", "memo-no-noise": "no-noise", "memo-l1": "l1"}
+IMITATION_ABLATION = {
+    "memo": "none",
+    "memo-no-noise": "no-noise",
+    "memo-l1": "l1",
+    "memo-jacobian": "jacobian",
+}
 
 
 @dataclass(frozen=True)
@@ -88,7 +93,7 @@ class _Planner:
         return name
 
     def pretrain(self, seed: int, settings: dict, variant: str) -> dict[str, str]:
-        """method -> the job name of the run its transfers load (memo variants, rl-modular)."""
+        """method -> the job name of the run its transfers load (memo variants, rl-modular...)."""
         spec, b = self.spec, self.budget
         train_robot = str(spec.robot_path(spec.train_robot))
         common = ["--task", spec.task, "--seed", str(seed), "--local-frame", settings["local_frame"]]
@@ -130,6 +135,8 @@ class _Planner:
                     args += _policy_args(settings)
                 else:
                     args += ["--critic-input", settings["critic_input"]]
+                if method in PPO_PRETRAIN_MASTER_NOISE:
+                    args += ["--master-noise", str(PPO_PRETRAIN_MASTER_NOISE[method])]
                 name = f"pretrain/seed{seed}/{method}"
                 source_of[method] = self.add(name, args, method=method, seed=seed, variant=variant)
         return source_of

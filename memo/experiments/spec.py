@@ -11,7 +11,17 @@ from memo.errors import RunError
 from morphogen.errors import SpecError
 from morphogen.spec.safe_yaml import read_yaml
 
-Method = Literal["memo", "memo-no-noise", "memo-l1", "rl-mlp", "rl-modular", "nervenet", "metamorph"]
+Method = Literal[
+    "memo",
+    "memo-no-noise",
+    "memo-l1",
+    "memo-jacobian",
+    "rl-mlp",
+    "rl-modular",
+    "rl-modular-noise",
+    "nervenet",
+    "metamorph",
+]
 BASELINES: tuple[str, ...] = ("rl-mlp", "rl-modular", "nervenet", "metamorph")
 # Methods pretrained by PPO on the train robot (`memo train --policy <kind>`) and transferred
 # with `memo transfer`: method -> (policy kind, fine-tune the loaded weights on the target).
@@ -19,9 +29,14 @@ BASELINES: tuple[str, ...] = ("rl-mlp", "rl-modular", "nervenet", "metamorph")
 # new on the target but the critic, so a frozen transfer would train only the critic.
 PPO_PRETRAINED: dict[str, tuple[str, bool]] = {
     "rl-modular": ("modular", False),
+    "rl-modular-noise": ("modular", False),
     "nervenet": ("nervenet", True),
     "metamorph": ("metamorph", True),
 }
+# The std of the noise PPO puts on the master output when it pretrains the method (`memo train
+# --master-noise`): the ablation "noise injected during RL instead of IL", at imitation's
+# noise_std. Its transfer is RL (Modular)'s: a new master, trained without noise.
+PPO_PRETRAIN_MASTER_NOISE: dict[str, float] = {"rl-modular-noise": 1.0}
 SCALES = ("smoke", "cpu", "paper")
 
 

@@ -167,6 +167,40 @@ def test_plan_shares_pretraining_and_orders_dependencies(tmp_path):
     assert all(j.after == () and j.args[0] == "train" for j in rl_mlp)  # from scratch: no pretraining
 
 
+EARLIER_METHODS = ("memo", "rl-mlp", "rl-modular", "memo-no-noise", "memo-l1")
+
+
+@pytest.mark.parametrize("name", ["centipede-6-to-12", "factorial/factorial-centipede-6-to-12"])
+def test_plan_of_the_jacobian_and_rl_noise_ablations_leaves_every_other_job_as_it_was(name, tmp_path):
+    spec = load_experiment(EXPERIMENTS / f"{name}.yaml")
+    earlier = [m for m in EARLIER_METHODS if m in spec.methods]
+    before = plan(spec.model_copy(update={"methods": tuple(earlier)}), "cpu", tmp_path)
+    after = plan(
+        spec.model_copy(update={"methods": (*earlier, "memo-jacobian", "rl-modular-noise")}), "cpu", tmp_path
+    )
+    by = {j.name: j for j in after}
+    assert [j for j in after if j.name in {b.name for b in before}] == before  # same jobs, same order
+    for method, twin in (("memo-jacobian", "memo"), ("rl-modular-noise", "rl-modular")):
+        # one pretraining per distinct command, as its twin's (variants share the same ones)
+        count = [sum(j.method == m and not j.robot for j in after) for m in (method, twin)]
+        assert count[0] == count[1] >= len(spec.seeds)
+    for job in (j for j in after if j.method == "memo-jacobian" and not j.robot):
+        assert job.args[job.args.index("--ablation") + 1] == "jacobian"
+        assert by[job.after[0]].args[:3] == ("train", str(spec.robot_path(spec.train_robot)), "--policy")
+    rl = {(j.seed, j.variant): j for j in after if j.method == "rl-modular" and not j.robot}
+    for job in (j for j in after if j.method == "rl-modular-noise" and not j.robot):
+        # RL (Modular)'s pretraining with the master noise of imitation (1.0)
+        assert job.args[:-2] == (*rl[job.seed, job.variant].args[:-2], "--master-noise", "1.0")
+        assert job.name != rl[job.seed, job.variant].name
+    rl_t = {(j.seed, j.variant, j.robot): j for j in after if j.method == "rl-modular" and j.robot}
+    for job in (j for j in after if j.method == "rl-modular-noise" and j.robot):
+        # its transfer: RL (Modular)'s (a new master, no noise, modules frozen), from its own run
+        twin = rl_t[job.seed, job.variant, job.robot]
+        strip = lambda a: [x for i, x in enumerate(a) if i == 0 or a[i - 1] not in ("--from", "--out")]  # noqa: E731
+        assert strip(job.args) == strip(twin.args) and "--master-noise" not in job.args
+        assert job.after == (by[job.after[0]].name,) and by[job.after[0]].method == "rl-modular-noise"
+
+
 def test_bad_spec_names_the_file_and_field(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text(
