@@ -50,16 +50,27 @@ def _ppo(
         raise RunError(str(err)) from None
 
 
-def _net(hidden: str, master_dim: int, master_input: str = "full", critic_input: str = "full"):
+def _net(
+    hidden: str,
+    master_dim: int,
+    master_input: str = "full",
+    critic_input: str = "full",
+    master_noise: float = 0.0,
+):
+    import math
+
     from memo.networks import NetConfig
 
     _check_choice("--master-input", master_input, INPUT_CHOICES)
     _check_choice("--critic-input", critic_input, INPUT_CHOICES)
+    if not (master_noise >= 0 and math.isfinite(master_noise)):
+        raise RunError(f"--master-noise must be a finite number >= 0, got {master_noise}")
     return NetConfig(
         hidden=tuple(int(h) for h in hidden.split(",")),
         master_dim=master_dim,
         master_input=master_input,
         critic_input=critic_input,
+        master_noise=master_noise,
     )
 
 
@@ -134,6 +145,11 @@ def train(
     master_dim: int = typer.Option(None, help="modular: master width D (default: 128 locomotion, 64 grasp)"),
     master_input: str = MASTER_INPUT,
     critic_input: str = CRITIC_INPUT,
+    master_noise: float = typer.Option(
+        0.0,
+        help="modular: std of the Gaussian noise on the master output in PPO's rollouts and update, "
+        "never at evaluation (the ablation 'noise during RL'; imitation's is 1.0)",
+    ),
     local_frame: str = LOCAL_FRAME,
     broken_joints: str = BROKEN_JOINTS,
     seed: int = SEED,
@@ -148,6 +164,8 @@ def train(
 
     try:
         _check_choice("--policy", policy, KINDS)
+        if master_noise and policy != "modular":
+            raise RunError(f"--master-noise is for --policy modular (a {policy} policy has no master)")
         torch.manual_seed(seed)  # network initialisation
         run = lib.train(
             robot,
@@ -156,7 +174,13 @@ def train(
             out,
             _ppo(steps, num_envs, num_steps, minibatches, epochs, lr, lr_horizon, value_clip, adv_norm),
             seed,
-            _net(hidden, _task_default(task, "master_dim", master_dim), master_input, critic_input),
+            _net(
+                hidden,
+                _task_default(task, "master_dim", master_dim),
+                master_input,
+                critic_input,
+                master_noise,
+            ),
             resume,
             env_options=_env_options(broken_joints, local_frame=local_frame),
             show_progress=not quiet,
@@ -182,16 +206,25 @@ def _imitation_cfg(
     penalty_form="reference",
     stochastic_rollouts=False,
     clip_labels=False,
+    penalty_coef=None,
 ):
-    """The imitation settings; lr, batch size and D not given are the reference's for `task`."""
+    """The imitation settings; lr, batch size and D not given are the reference's for `task`,
+    the penalty's weight not given ImitationConfig's for the ablation."""
     from memo.imitation import ImitationConfig
 
     lr = _task_default(task, "imitation_lr", lr)
     batch_size = _task_default(task, "imitation_batch", batch_size)
     net = _net("64,64", _task_default(task, "master_dim", master_dim), master_input, critic_input)
 
-    if ablation not in ("none", "no-noise", "l1", "l2"):
-        raise RunError(f"unknown ablation {ablation!r}; expected none | no-noise | l1 | l2")
+    if ablation not in ABLATIONS:
+        raise RunError(f"unknown ablation {ablation!r}; expected {' | '.join(ABLATIONS)}")
+    coef = {}
+    if penalty_coef is not None:
+        if ablation not in ("l1", "l2", "jacobian"):
+            raise RunError(
+                f"--penalty-coef is the weight of --ablation l1 | l2 | jacobian, not of {ablation}"
+            )
+        coef = {"jacobian_coef" if ablation == "jacobian" else "penalty_coef": penalty_coef}
     try:
         return ImitationConfig(
             iterations=iterations,
@@ -200,12 +233,13 @@ def _imitation_cfg(
             lr=lr,
             batch_size=batch_size,
             noise_std=0.0 if ablation != "none" else noise_std,
-            penalty=ablation if ablation in ("l1", "l2") else "none",
+            penalty=ablation if ablation in ("l1", "l2", "jacobian") else "none",
             penalty_form=penalty_form,
             val_episodes=val_episodes,
             stochastic_rollouts=stochastic_rollouts,
             clip_labels=clip_labels,
             net=net,
+            **coef,
         )
     except ValueError as err:
         raise RunError(str(err)) from None
@@ -231,7 +265,16 @@ CLIP_LABELS = typer.Option(
     False, "--clip-labels/--raw-labels", help="clip expert labels to [-1, 1] (reference: no)"
 )
 NOISE = typer.Option(1.0, help="std of the noise on the master output")
-ABLATION = typer.Option("none", help="none | no-noise | l1 | l2 (penalty on the master signal, no noise)")
+ABLATIONS = ("none", "no-noise", "l1", "l2", "jacobian")
+ABLATION = typer.Option(
+    "none",
+    help="none | no-noise | l1 | l2 (penalty on the master signal, no noise) | jacobian (penalty on "
+    "d(module actions)/d(master signal), no noise)",
+)
+PENALTY_COEF = typer.Option(
+    None,
+    help="weight of the ablation's penalty (default: 1e-3 for l1 / l2, 1.0 for jacobian; memo.imitation)",
+)
 VAL = typer.Option(50, min=1, help="held-out expert episodes for model selection")
 
 
@@ -246,6 +289,7 @@ def imitate(
     batch_size: int = IL_BATCH,
     noise_std: float = NOISE,
     ablation: str = ABLATION,
+    penalty_coef: float = PENALTY_COEF,
     penalty_form: str = PENALTY_FORM,
     val_episodes: int = VAL,
     master_dim: int = typer.Option(None, help="master width D (default: 128 locomotion, 64 grasp)"),
@@ -281,6 +325,7 @@ def imitate(
             penalty_form,
             stochastic_rollouts,
             clip_labels,
+            penalty_coef,
         )
         run = lib.imitate(expert, out, cfg, seed, resume, show_progress=not quiet)
     except RunError as err:

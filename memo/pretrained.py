@@ -91,6 +91,21 @@ def _policy_flags(net: dict) -> str:
     return f"--master-dim {net['master_dim']} {inputs}"
 
 
+def _master_noise_flag(net: dict) -> str:
+    """` --master-noise S` for a run trained with noise on its master output, else nothing."""
+    return f" --master-noise {net['master_noise']}" if net.get("master_noise") else ""
+
+
+def _penalty_coef_flag(im: dict) -> str:
+    """` --penalty-coef W` where the run's penalty weight is not ImitationConfig's default."""
+    from memo.imitation import ImitationConfig
+
+    key = "jacobian_coef" if im["penalty"] == "jacobian" else "penalty_coef"
+    if im["penalty"] == "none" or im.get(key, getattr(ImitationConfig, key)) == getattr(ImitationConfig, key):
+        return ""
+    return f" --penalty-coef {im[key]}"
+
+
 def _ppo_flags(p: dict) -> str:
     horizon = p.get("lr_horizon_steps")
     return (
@@ -115,14 +130,15 @@ def made_by(config: dict, run_path: Path) -> list[str]:
             f"memo imitate --expert {_rel(config['expert'])} --out {_rel(run_path)} --iterations {im['iterations']} "
             f"--steps-per-iter {im['steps_per_iter']} --num-envs {im['num_envs']} --lr {im['lr']} "
             f"--batch-size {im['batch_size']} --noise-std {im['noise_std']} --ablation {ablation} "
-            f"--penalty-form {im.get('penalty_form', 'per_module')} {rollouts} {labels} "
+            f"--penalty-form {im.get('penalty_form', 'per_module')}{_penalty_coef_flag(im)} {rollouts} {labels} "
             f"--val-episodes {im['val_episodes']} {_policy_flags(im['net'])} --seed {config['seed']}"
         )
         return lines
     frame = config["env_options"].get("local_frame", "root")
     return [
         f"memo {config['stage']} {_rel(config['robot'])} --task {config['task']} --policy {config['policy']} "
-        f"{_ppo_flags(config['ppo'])} {_policy_flags(config['net'])} --local-frame {frame} "
+        f"{_ppo_flags(config['ppo'])} {_policy_flags(config['net'])}{_master_noise_flag(config['net'])} "
+        f"--local-frame {frame} "
         f"--seed {config['seed']} --out {_rel(run_path)}"
     ]
 
