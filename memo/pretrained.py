@@ -86,6 +86,24 @@ def _rel(path) -> str:
         return str(path)
 
 
+def _in_repo(path, folder: str) -> str:
+    """A robot or task file as a user of this repository names it: relative to the working
+    directory, else from its `folder` (robots/, experiments/) on: an experiment ran it from
+    another checkout. A built-in task name stays as it is."""
+    rel = _rel(path)
+    parts = Path(rel).parts
+    if Path(rel).is_absolute() and folder in parts:
+        return str(Path(*parts[len(parts) - 1 - parts[::-1].index(folder) :]))
+    return rel
+
+
+def _run(path, name: str, role: str) -> str:
+    """A run directory relative to the working directory, else `runs/<name>/<role>`: the
+    experiment's own folder (named in the README) means nothing elsewhere."""
+    rel = _rel(path)
+    return f"runs/{name}/{role}" if Path(rel).is_absolute() else rel
+
+
 def _policy_flags(net: dict) -> str:
     inputs = f"--master-input {net.get('master_input', 'global')} --critic-input {net.get('critic_input', 'global')}"
     return f"--master-dim {net['master_dim']} {inputs}"
@@ -115,19 +133,27 @@ def _ppo_flags(p: dict) -> str:
     )
 
 
-def made_by(config: dict, run_path: Path) -> list[str]:
+def _role(config: dict) -> str:
+    """The folder name a run gets in the README's commands: expert, memo, or its policy kind."""
+    if config.get("stage") == "imitate":
+        return "memo"
+    return "expert" if config["policy"] == "mlp" else config["policy"]
+
+
+def made_by(config: dict, run_path: Path, name: str = "source") -> list[str]:
     """The `memo` commands equivalent to the ones that made the run, from its config.yaml
-    (runs do not record their command line). Settings a run predates are given their values
-    then (memo.runs reads them so)."""
+    (runs do not record their command line), with portable paths (`_robot`, `_run`). Settings
+    a run predates are given their values then (memo.runs reads them so)."""
     if config.get("stage") == "imitate":
         expert = RunDir(Path(config["expert"]))
-        lines = made_by(expert.read_config(), expert.path) if expert.config_path.is_file() else []
+        lines = made_by(expert.read_config(), expert.path, name) if expert.config_path.is_file() else []
+        expert_dir = _run(config["expert"], name, "expert")
         im = config["imitation"]
         ablation = im["penalty"] if im["penalty"] != "none" else ("none" if im["noise_std"] else "no-noise")
         rollouts = "--stochastic-rollouts" if im["stochastic_rollouts"] else "--deterministic-rollouts"
         labels = "--clip-labels" if im.get("clip_labels", True) else "--raw-labels"
         lines.append(
-            f"memo imitate --expert {_rel(config['expert'])} --out {_rel(run_path)} --iterations {im['iterations']} "
+            f"memo imitate --expert {expert_dir} --out {_run(run_path, name, _role(config))} --iterations {im['iterations']} "
             f"--steps-per-iter {im['steps_per_iter']} --num-envs {im['num_envs']} --lr {im['lr']} "
             f"--batch-size {im['batch_size']} --noise-std {im['noise_std']} --ablation {ablation} "
             f"--penalty-form {im.get('penalty_form', 'per_module')}{_penalty_coef_flag(im)} {rollouts} {labels} "
@@ -136,10 +162,10 @@ def made_by(config: dict, run_path: Path) -> list[str]:
         return lines
     frame = config["env_options"].get("local_frame", "root")
     return [
-        f"memo {config['stage']} {_rel(config['robot'])} --task {config['task']} --policy {config['policy']} "
+        f"memo {config['stage']} {_in_repo(config['robot'], 'robots')} --task {_in_repo(config['task'], 'experiments')} --policy {config['policy']} "
         f"{_ppo_flags(config['ppo'])} {_policy_flags(config['net'])}{_master_noise_flag(config['net'])} "
         f"--local-frame {frame} "
-        f"--seed {config['seed']} --out {_rel(run_path)}"
+        f"--seed {config['seed']} --out {_run(run_path, name, _role(config))}"
     ]
 
 
@@ -163,7 +189,7 @@ def readme(name: str, config: dict, ckpt: dict, evaluation: dict | None, run_pat
         if evaluation
         else "not measured"
     )
-    commands = "\n".join(made_by(config, run_path))
+    commands = "\n".join(made_by(config, run_path, name))
     return f"""# {name}: pretrained MeMo modules
 
 - robot: `{ckpt["robot"]["name"]}` ({ckpt["robot"]["family"]}), module types: {types}
@@ -172,7 +198,7 @@ def readme(name: str, config: dict, ckpt: dict, evaluation: dict | None, run_pat
 - return of this policy on its own robot: {ret}
 
 Made by (equivalent commands, reconstructed from the run's config.yaml), then
-`memo export-pretrained {_rel(run_path)} --out pretrained/{name}`:
+`memo export-pretrained {_run(run_path, name, _role(config))} --out pretrained/{name}` (exported from `{run_path}`):
 
 ```
 {commands}

@@ -114,3 +114,22 @@ def test_a_demo_that_fails_on_its_input_leaves_no_folder(tmp_path):
         r = run("demo", "--from", ROOT / "pretrained/centipede-6", "--out", out, *args)
         assert r.exit_code != 0 and message in r.output, r.output
         assert not out.exists()
+
+
+def test_readme_commands_are_portable_when_the_runs_lived_elsewhere(tmp_path, monkeypatch):
+    """An experiment's runs and robots lie in absolute paths of another checkout: the README's
+    commands name robots/..., experiments/... and runs/<name>/<role> instead."""
+    from memo.pretrained import made_by
+
+    monkeypatch.chdir(tmp_path)
+    ppo = {"total_steps": 10, "num_envs": 1, "num_steps": 10, "minibatches": 1, "epochs": 1, "lr": 3e-4}
+    config = {
+        "stage": "train", "robot": "/elsewhere/checkout/robots/imported/swimmer-6", "policy": "modular",
+        "task": "/elsewhere/checkout/experiments/tasks/swim.yaml", "ppo": ppo, "seed": 0,
+        "net": {"master_dim": 128}, "env_options": {"local_frame": "module"},
+    }  # fmt: skip
+    (line,) = made_by(config, Path("/elsewhere/runs/pretrain/seed0/rl-modular"), "swimmer-6")
+    assert line.startswith("memo train robots/imported/swimmer-6 --task experiments/tasks/swim.yaml ")
+    assert line.endswith("--out runs/swimmer-6/modular") and "/elsewhere" not in line
+    config["task"] = "locomotion-frozen"
+    assert "--task locomotion-frozen " in made_by(config, tmp_path / "run", "x")[0]
