@@ -94,9 +94,16 @@ def main() -> None:
     ap.add_argument("--scale", default="cpu")
     ap.add_argument("--runs", type=Path, default=Path("runs/experiments"))
     ap.add_argument("--out", type=Path, default=None, help="also write the tables to this Markdown file")
+    ap.add_argument(
+        "--measured",
+        type=Path,
+        default=None,
+        help="JSON of per-update measurements: read (a class in it is not measured again) and updated",
+    )
     args = ap.parse_args()
     paths = args.specs or sorted((ROOT / "experiments").glob("*.yaml"))
-    specs = [load_experiment(p) for p in paths]
+    # Specs that pretrain their own first: a shared pretraining job counts under its owner.
+    specs = sorted((load_experiment(p) for p in paths), key=lambda s: s.pretraining_from is not None)
 
     seen: set[Path] = set()
     by_spec: dict[str, list[tuple[Job, Path]]] = {}
@@ -118,10 +125,15 @@ def main() -> None:
 
     classes = sorted({ppo_class(j) for jobs in by_spec.values() for j, r in jobs
                       if j.args[0] != "imitate" and finished_cpu(r, j) is None})  # fmt: skip
+    cache = _read_measured(args.measured)
     per_update: dict[tuple, float] = {}
     with tempfile.TemporaryDirectory() as tmp:
         for i, cls in enumerate(classes):
-            per_update[cls] = update_cpu_seconds(cls, Path(tmp) / f"c{i}")
+            if _key(cls) in cache:
+                per_update[cls] = cache[_key(cls)]
+                continue
+            per_update[cls] = cache[_key(cls)] = update_cpu_seconds(cls, Path(tmp) / f"c{i}")
+            _write_measured(args.measured, cache)
             print(f"[{i + 1}/{len(classes)}] {cls[0]:<9} {Path(cls[1]).stem:<14} {Path(cls[2]).stem:<18} "
                   f"{cls[3]}x{cls[4]}/{cls[5]}: {per_update[cls]:.1f} CPU s per update", flush=True)  # fmt: skip
 
@@ -133,6 +145,7 @@ def main() -> None:
         "| --- | --- | --- | --- | --- | --- |",
     ]
     grand = np.zeros(2)
+    by_method: dict[str, float] = {}
     for name, jobs in by_spec.items():
         done, left, n_done = 0.0, 0.0, 0
         for job, root in jobs:
@@ -141,15 +154,23 @@ def main() -> None:
                 done, n_done = done + cpu, n_done + 1
             elif job.args[0] == "imitate":
                 seen_here = imitation_done.get(_imitation_home(job, root)) or all_imitations or [60.0]
-                left += float(np.median(seen_here))
+                cpu = float(np.median(seen_here))
+                left += cpu
             else:
-                left += updates(job) * per_update[ppo_class(job)]
+                cpu = updates(job) * per_update[ppo_class(job)]
+                left += cpu
+            method = job.method or "expert"  # the expert's jobs carry no method
+            by_method[method] = by_method.get(method, 0.0) + cpu
         grand += (done, left)
         lines.append(f"| {name} | {len(jobs)} | {n_done} | {done / 3600:.1f} | {left / 3600:.1f} | "
                      f"{(done + left) / 3600:.1f} |")  # fmt: skip
     lines.append(
         f"| **all** | | | {grand[0] / 3600:.1f} | {grand[1] / 3600:.1f} | **{grand.sum() / 3600:.1f}** |"
     )
+    lines += ["", "By method (pretraining and transfers, finished and to come):", "", "| method | core-h |"]
+    lines += ["| --- | --- |"] + [
+        f"| {m} | {c / 3600:.1f} |" for m, c in sorted(by_method.items(), key=lambda kv: -kv[1])
+    ]
     lines += [
         "",
         "| policy | robot | task | rollout / minibatches | CPU s per update |",
@@ -161,6 +182,27 @@ def main() -> None:
     print(text)
     if args.out is not None:
         args.out.write_text(text)
+
+
+def _key(cls: tuple) -> str:
+    """A measurement's name in the --measured file: policy, robot and task by their stems."""
+    kind, robot, task, envs, steps, minibatches = cls
+    return f"{kind} {Path(robot).stem} {Path(task).stem} {envs}x{steps}/{minibatches}"
+
+
+def _read_measured(path: Path | None) -> dict[str, float]:
+    import json
+
+    return json.loads(path.read_text()) if path is not None and path.is_file() else {}
+
+
+def _write_measured(path: Path | None, cache: dict[str, float]) -> None:
+    import json
+
+    from memo.runs import atomic_write_text
+
+    if path is not None:
+        atomic_write_text(path, json.dumps(cache, indent=1, sort_keys=True))
 
 
 def _imitation_home(job: Job, root: Path) -> str:
