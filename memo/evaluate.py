@@ -20,6 +20,7 @@ def evaluate_run(
     video: str | Path | None = None,
     options: dict | None = None,
     checkpoint: str = "best_or_latest",
+    normalized_noise_std: float = 0.0,
 ) -> dict:
     """Deterministic returns of a run's policy over `episodes` episodes of envs seeded `seed`.
 
@@ -28,6 +29,9 @@ def evaluate_run(
     unknown or invalid one is a RunError naming the valid ones. checkpoint: which policy, as
     memo.runs.load_run_checkpoint: "best_or_latest" (`memo eval`'s: what a later stage would
     use) or "latest" (the policy the run ended with). The result holds the options it ran under.
+    normalized_noise_std: Gaussian noise of this std added to the observation after the run's
+    normaliser, i.e. of that many of each entry's own std as the run measured it: sensor noise
+    in the same proportion on every robot, whatever its units (seeded by `seed`).
     """
     cfg = RunDir.existing(run_dir).read_config()
     env_options = merged_env_options(cfg["env_options"], options)
@@ -36,17 +40,33 @@ def evaluate_run(
     robot = load_robot(cfg["robot"])
     loaded = load_run_policy(run_dir, robot, checkpoint)
     env = make_env(robot, cfg["task"], min(episodes, 8), seed, env_options)
-    result = evaluate(env, loaded.policy, loaded.norm, episodes, seed=seed)
+    norm = loaded.norm if not normalized_noise_std else _noisy(loaded.norm, normalized_noise_std, seed)
+    result = evaluate(env, loaded.policy, norm, episodes, seed=seed)
     result["step"] = int(loaded.checkpoint.get("global_step", 0))
     result["checkpoint"] = loaded.path.name
     if options:
         result["options"] = dict(options)
+    if normalized_noise_std:
+        result["normalized_noise_std"] = normalized_noise_std
     if video is not None:
         record_video(
             make_env(robot, cfg["task"], 1, seed, env_options), loaded.policy, loaded.norm, Path(video)
         )
         result["video"] = str(video)
     return result
+
+
+def _noisy(norm, std: float, seed: int):
+    """`norm` followed by Gaussian noise of `std` (in units of each entry's normalised scale)."""
+    if not (std > 0 and np.isfinite(std)):
+        raise RunError(f"normalized_noise_std must be a finite number > 0, got {std}")
+    gen = torch.Generator().manual_seed(seed)
+
+    def noisy(x: torch.Tensor) -> torch.Tensor:
+        y = norm(x) if norm is not None else x
+        return y + std * torch.randn(y.shape, generator=gen, dtype=y.dtype)
+
+    return noisy
 
 
 def merged_env_options(stored: dict, override: dict | None) -> dict:

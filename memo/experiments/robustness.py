@@ -8,7 +8,10 @@ the table's header, so every experiment reads the same way:
 
 - clean: the task as the run trained on it.
 - obs noise: Gaussian noise of std OBS_NOISE_STD on every raw observation entry (EnvOptions
-  adds it before the run's frozen normaliser).
+  adds it before the run's frozen normaliser): the same noise in sensor units on every robot.
+- relative obs noise: Gaussian noise of RELATIVE_NOISE_STD of each entry's own std (as the run's
+  normaliser measured it), added after normalising: the same proportion on every robot, whatever
+  its units (a swimmer's entries are far smaller than a centipede's).
 - no joint velocities: every joint's velocity entry reads 0 (the root's velocities stay).
 - weak actuators: every actuator at ACTUATOR_STRENGTH of its strength (a motor's gear, a position
   servo's kp and damping: the same target, reached with half the torque).
@@ -52,6 +55,7 @@ from memo.runs import RunDir, atomic_write_text, read_checkpoint
 # degrees on a joint angle or an orientation entry: a poor encoder or a cheap IMU, enough to
 # matter without drowning the signal (0.1 would be half the typical entry's spread).
 OBS_NOISE_STD = 0.05
+RELATIVE_NOISE_STD = 0.25  # what 0.05 is on the centipede's median entry (std 0.22)
 ACTUATOR_STRENGTH = 0.5  # half the torque: a motor under load or a low battery
 BROKEN_FRACTION = 0.1  # the paper's 7 of 70 joints of its 12-leg centipede
 ROBUSTNESS_CACHE = "robustness.json"
@@ -65,6 +69,7 @@ class Condition:
     name: str  # the table's column header
     description: str
     options: dict  # env options merged over the run's
+    normalized_noise_std: float = 0.0  # noise after the run's normaliser (memo.evaluate)
 
 
 def broken_joints(joints: tuple[str, ...] | list[str], seed: int) -> tuple[str, ...]:
@@ -92,6 +97,13 @@ def conditions(
             {"obs_noise_std": OBS_NOISE_STD},
         ),
         Condition(
+            f"obs noise {RELATIVE_NOISE_STD:g} std",
+            f"Gaussian noise of {RELATIVE_NOISE_STD:g} of each observation entry's own std (the run's "
+            "normaliser's), the same proportion on every robot",
+            {},
+            RELATIVE_NOISE_STD,
+        ),
+        Condition(
             "no joint velocities",
             "every joint's velocity entry reads 0",
             {"drop_joint_velocities": True},
@@ -113,7 +125,10 @@ def conditions(
 
 def cache_key(condition: Condition, step: int, episodes: int, seed: int) -> str:
     options = json.dumps(condition.options, sort_keys=True)
-    return f"{condition.name}|step={step}|episodes={episodes}|seed={seed}|{CHECKPOINT}|{options}"
+    relative = (
+        f"|normalized_noise={condition.normalized_noise_std:g}" if condition.normalized_noise_std else ""
+    )
+    return f"{condition.name}|step={step}|episodes={episodes}|seed={seed}|{CHECKPOINT}|{options}{relative}"
 
 
 def _read_cache(path: Path) -> dict:
@@ -139,10 +154,13 @@ class JobProgress:
     skipped: str = ""  # why the job was not evaluated ("" when it was)
 
 
-def _evaluate(run_dir: Path, episodes: int, seed: int, options: dict) -> dict:
+def _evaluate(run_dir: Path, episodes: int, seed: int, cond: Condition) -> dict:
     from memo.evaluate import evaluate_run
 
-    return evaluate_run(run_dir, episodes, seed, options=options, checkpoint=CHECKPOINT)
+    return evaluate_run(
+        run_dir, episodes, seed, options=cond.options, checkpoint=CHECKPOINT,
+        normalized_noise_std=cond.normalized_noise_std,
+    )  # fmt: skip
 
 
 def evaluate_job(
@@ -159,7 +177,7 @@ def evaluate_job(
     for cond in conds:
         key = cache_key(cond, step, episodes, seed)
         if key not in cache:
-            result = _evaluate(run.path, episodes, seed, cond.options)
+            result = _evaluate(run.path, episodes, seed, cond)
             cache[key] = {**result, "condition": cond.name, "options": cond.options, "eval_seed": seed}
             atomic_write_text(path, json.dumps({"format": CACHE_FORMAT, "results": cache}, indent=1))
             evaluated += 1

@@ -31,7 +31,9 @@ scales:
           minibatches: 2, imitation_steps: 32, validation_episodes: 2}}
 """
 EPISODES = 4
-CONDITIONS = ("clean", "obs noise 0.05", "no joint velocities", "actuators 50%", "broken joints 10%")
+CONDITIONS = (
+    "clean", "obs noise 0.05", "obs noise 0.25 std", "no joint velocities", "actuators 50%", "broken joints 10%"
+)  # fmt: skip
 
 
 def _cli(*args):
@@ -141,6 +143,14 @@ def test_conditions_change_the_return_of_a_trained_policy(experiment, first):
         limp = evaluate_run(run, EPISODES, options={"actuator_strength": 0.0}, checkpoint="latest")
         assert limp["eval_return"] != pytest.approx(clean["eval_return"], rel=1e-3)
         assert limp["options"] == {"actuator_strength": 0.0} and "options" not in clean
+        # relative noise (after the normaliser): seeded, so the same twice, and not the clean return
+        noisy = [
+            evaluate_run(run, EPISODES, checkpoint="latest", normalized_noise_std=0.25) for _ in range(2)
+        ]
+        assert noisy[0]["eval_return"] == noisy[1]["eval_return"] != clean["eval_return"]
+        assert noisy[0]["eval_return"] == pytest.approx(by[method, "obs noise 0.25 std"], abs=1e-4)
+    with pytest.raises(RunError, match="normalized_noise_std must be a finite number > 0"):
+        evaluate_run(run, EPISODES, normalized_noise_std=-1.0)
 
 
 def test_memo_eval_keeps_its_checkpoint_and_latest_is_a_choice(experiment):
@@ -197,7 +207,7 @@ def test_the_cli_prints_the_table_and_names_its_command(experiment, first):
         f"Made by `memo experiment robustness {spec_path} --scale smoke --root {root} --episodes 4"
         in r.output
     )
-    assert "| memo | 1/1 |" in r.output and "0 conditions evaluated, 5 cached" in r.output
+    assert "| memo | 1/1 |" in r.output and "0 conditions evaluated, 6 cached" in r.output
     empty = _cli("experiment", "robustness", spec_path, "--scale", "smoke", "--root", root / "none")
     assert empty.exit_code == 1 and "no finished transfer runs" in empty.output
     bad = _cli("experiment", "robustness", spec_path, "--root", root, "--scale", "smoke", "--episodes", 0)
