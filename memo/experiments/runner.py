@@ -343,6 +343,7 @@ def _run_locked(spec, scale, root, address, num_cpus, progress, store=None, push
         pending = [j for j in jobs if job_status(root, j) != "done"]
     else:
         pending = [j for j in jobs if stored_status(store, j) != "done"]
+    pending = by_method_priority(pending, spec.methods)
     ray = _init_ray(address, num_cpus)
     # Without storage a job is never retried by Ray (its rerun is the next `memo experiment run`);
     # with it, a job whose node died is rerun on another and resumes from its last push.
@@ -369,6 +370,16 @@ def _run_locked(spec, scale, root, address, num_cpus, progress, store=None, push
     if failed:
         raise RunError("jobs failed:\n" + "\n".join(f"  {r.name}: {r.error}" for r in failed))
     return summary
+
+
+def by_method_priority(jobs: list[Job], methods) -> list[Job]:
+    """`jobs` in the order of the spec's methods (experts first), plan order within a method.
+    Ray starts jobs in submission order as cores free up, so the first methods' seeds finish
+    first: a comparison of the main methods is complete before the ablations listed after them
+    have started. Dependencies stay before dependants: a job depends on the expert or on the
+    pretraining of its own method, which comes earlier in plan order."""
+    rank = {m: i for i, m in enumerate(methods)}
+    return sorted(jobs, key=lambda j: -1 if not j.method else rank.get(j.method, len(rank)))
 
 
 def _run_after(job: Job, root: str, driver: tuple[str, int], stored, *deps: JobResult) -> JobResult:

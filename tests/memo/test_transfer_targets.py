@@ -19,6 +19,7 @@ from memo.transfer import ZERO_SHOT, TransferConfig, transfer
 
 ROOT = Path(__file__).resolve().parents[2]
 ROBOTS = ROOT / "robots"
+EXPERIMENTS_DIR = ROOT / "experiments"
 SMOKE = "scales:\n  smoke: {expert_steps: 2048, imitation_iterations: 2, transfer_steps: 3000}\n"
 
 
@@ -279,3 +280,18 @@ def test_robustness_keeps_a_damaged_targets_broken_joints_and_draws_others():
     broken = conds["broken joints 10%"]["broken_joints"]
     assert broken[:2] == ["j3", "j4"] and len(broken) == 2 + 3 and len(set(broken)) == 5
     assert conds["clean"] == {}  # as trained: the run's own options, its broken joints included
+
+
+def test_jobs_are_submitted_method_by_method_with_dependencies_first(tmp_path):
+    from memo.experiments.runner import by_method_priority
+
+    spec = load_experiment(EXPERIMENTS_DIR / "centipede-6-to-12.yaml")
+    jobs = plan(spec, "cpu", tmp_path / spec.name / "cpu")
+    ordered = by_method_priority(jobs, spec.methods)
+    assert sorted(j.name for j in ordered) == sorted(j.name for j in jobs)
+    seen = set()
+    for job in ordered:
+        assert set(job.after) <= seen, f"{job.name} before {set(job.after) - seen}"
+        seen.add(job.name)
+    ranks = [-1 if not j.method else spec.methods.index(j.method) for j in ordered]
+    assert ranks == sorted(ranks)  # experts, then memo's jobs, then rl-mlp's, ... the ablations last
