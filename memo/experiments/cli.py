@@ -137,6 +137,29 @@ def _report_many(spec_paths: list[Path], specs, scale: str, runs: Path, out: Pat
 
 
 @app.command()
+def status(
+    spec_paths: list[Path] = typer.Argument(..., help="experiment YAML(s)"),
+    scale: str = SCALE,
+    root: Path = ROOT,
+    runs: Path = RUNS,
+):
+    """How far each experiment is (jobs done, interrupted and how far, not started, per method);
+    runs nothing."""
+    from memo.experiments import load_experiment
+    from memo.experiments.status import status_lines
+
+    try:
+        specs = [load_experiment(p) for p in spec_paths]
+        if len(specs) > 1 and root is not None:
+            raise RunError("--root names one experiment's runs; with several specs give --runs")
+        for spec in specs:
+            where = root if root is not None else _under(runs, spec, scale) or _root(spec, scale, None)
+            typer.echo("\n".join(status_lines(spec, scale, where)))
+    except RunError as err:
+        _fail(err)
+
+
+@app.command()
 def robustness(
     spec_path: Path = typer.Argument(..., help="experiment YAML"),
     scale: str = SCALE,

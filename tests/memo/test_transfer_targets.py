@@ -295,3 +295,22 @@ def test_jobs_are_submitted_method_by_method_with_dependencies_first(tmp_path):
         seen.add(job.name)
     ranks = [-1 if not j.method else spec.methods.index(j.method) for j in ordered]
     assert ranks == sorted(ranks)  # experts, then memo's jobs, then rl-mlp's, ... the ablations last
+
+
+def test_status_counts_done_interrupted_and_new_per_method(tmp_path):
+    from memo.experiments.status import experiment_status, status_lines
+
+    spec = load_experiment(_spec(tmp_path, f"transfer_robots: [{ROBOTS / 'centipede-8.yaml'}]\n"))
+    root = tmp_path / "runs"
+    jobs = {j.name: j for j in plan(spec, "smoke", root)}
+    done = root / "pretrain/seed0/expert"
+    done.mkdir(parents=True)
+    (done / DONE_MARKER).write_text("{}")
+    _tiny_transfer(root / "transfer/centipede-8/memo/seed0", 0)  # a checkpoint, no done marker
+    by = experiment_status(spec, "smoke", root)
+    assert list(by) == ["expert", "memo", "rl-mlp"]
+    assert by["expert"].counts == {"done": 1, "interrupted": 0, "new": 0}
+    assert by["memo"].counts == {"done": 0, "interrupted": 1, "new": 1}  # imitation new, transfer begun
+    assert by["memo"].progress == ["transfer/centipede-8/memo/seed0 at 1,024 of 3,000 steps"]
+    assert by["rl-mlp"].counts["new"] == 1 and len(jobs) == 4
+    assert "1 done, 1 interrupted, 2 not started" in status_lines(spec, "smoke", root)[0]
