@@ -239,6 +239,9 @@ def load_experiment(path: str | Path) -> ExperimentSpec:
         raise RunError(str(err)) from None
     if not isinstance(data, dict):
         raise RunError(f"{path}: must be a YAML mapping")
+    reserved = sorted({"source", "pretraining_experiment"} & set(data))
+    if reserved:
+        raise RunError(f"{path}: {', '.join(reserved)}: set by the loader, not a field of the spec file")
     try:
         spec = ExperimentSpec.model_validate({**data, "source": str(path)})
     except ValidationError as err:

@@ -314,3 +314,9 @@ def test_status_counts_done_interrupted_and_new_per_method(tmp_path):
     assert by["memo"].progress == ["transfer/centipede-8/memo/seed0 at 1,024 of 3,000 steps"]
     assert by["rl-mlp"].counts["new"] == 1 and len(jobs) == 4
     assert "1 done, 1 interrupted, 2 not started" in status_lines(spec, "smoke", root)[0]
+
+
+def test_fields_the_loader_sets_are_refused_in_the_file(tmp_path):
+    path = _spec(tmp_path, "transfer_tasks: [locomotion-gap]\npretraining_experiment: elsewhere\n")
+    with pytest.raises(RunError, match=r"pretraining_experiment: set by the loader"):
+        load_experiment(path)
