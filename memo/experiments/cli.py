@@ -34,26 +34,44 @@ def _root(spec, scale: str, root: Path | None) -> Path:
 
 @app.command()
 def run(
-    spec_path: Path = typer.Argument(..., help="experiment YAML (experiments/*.yaml)"),
+    spec_paths: list[Path] = typer.Argument(..., help="experiment YAML(s) (experiments/*.yaml)"),
     scale: str = SCALE,
     root: Path = ROOT,
+    runs: Path = typer.Option(
+        None, help="with several specs: where their runs go, RUNS/<name>/<scale> (default runs/experiments)"
+    ),
     address: str = typer.Option(None, help="address of an existing Ray cluster (default: start a local one)"),
     num_cpus: int = typer.Option(None, help="local Ray CPUs (default: all); one job per CPU"),
     storage: str = STORAGE,
     push_every: float = typer.Option(30.0, help="with --storage: seconds between checkpoint pushes"),
 ):
-    """Pretrain once, run every (method, seed) transfer in parallel on Ray; rerun to resume."""
+    """Pretrain once, run every (method, seed) transfer in parallel on Ray; rerun to resume.
+    Several specs run in one Ray session (the cores stay busy across them), each in
+    RUNS/<name>/<scale>."""
     from memo.experiments import load_experiment
-    from memo.experiments.runner import run_experiment
+    from memo.experiments.runner import run_experiment, run_experiments
+
+    def progress(result, done, total):
+        state = "ok" if result.ok else f"FAILED ({result.error})"
+        console.print(f"[{done}/{total}] {result.name}: {state} in {result.wall_s:.0f} s")
 
     try:
-        spec = load_experiment(spec_path)
-        where = _root(spec, scale, root)
-
-        def progress(result, done, total):
-            state = "ok" if result.ok else f"FAILED ({result.error})"
-            console.print(f"[{done}/{total}] {result.name}: {state} in {result.wall_s:.0f} s")
-
+        specs = [load_experiment(p) for p in spec_paths]
+        if len(specs) > 1:
+            if root is not None or storage is not None:
+                raise RunError(
+                    "--root and --storage name one experiment's runs; with several specs give --runs "
+                    "(each spec's runs in RUNS/<name>/<scale>), or run them one at a time"
+                )
+            where = runs or Path("runs/experiments")
+            for summary in run_experiments(specs, scale, where, address, num_cpus, progress):
+                console.print(
+                    f"{summary['experiment']}: {summary['ran']} jobs run (a shared one counted in each "
+                    f"spec that plans it), {summary['reused']} reused; runs in {where}"
+                )
+            return
+        spec = specs[0]
+        where = root if root is not None else _under(runs, spec, scale) or _root(spec, scale, None)
         summary = run_experiment(spec, scale, where, address, num_cpus, progress, storage, push_every)
     except RunError as err:
         _fail(err)

@@ -372,6 +372,73 @@ def _run_locked(spec, scale, root, address, num_cpus, progress, store=None, push
     return summary
 
 
+def run_experiments(
+    specs: list[ExperimentSpec],
+    scale: str,
+    runs: Path,
+    address: str | None = None,
+    num_cpus: int | None = None,
+    progress=None,
+) -> list[dict]:
+    """Run (or resume) several experiments in one Ray session, each in RUNS/<name>/<scale>; one
+    summary per spec. The cores stay busy across them: a spec's last jobs (its slowest seed's
+    transfers) run beside the next spec's first, where one `memo experiment run` per spec would
+    leave cores idle at each spec's end. Jobs are submitted spec by spec, then method by method;
+    a job two specs plan (a shared pretraining) is submitted once."""
+    roots = [runs / spec.name / scale for spec in specs]
+    with contextlib.ExitStack() as stack:
+        for root in roots:
+            root.mkdir(parents=True, exist_ok=True)
+            stack.enter_context(_exclusive(root))
+        ray = _init_ray(address, num_cpus)
+        remote = ray.remote(num_cpus=1, max_retries=0)(_run_after)
+        driver = (socket.gethostname(), os.getpid())
+        refs: dict[Path, object] = {}  # job directory -> its Ray ref, across specs
+        planned = []
+        start = time.perf_counter()
+        try:
+            for spec, root in zip(specs, roots, strict=True):
+                jobs = plan(spec, scale, root)
+                planned.append(jobs)
+                by_name = {j.name: j for j in jobs}
+                pending = by_method_priority([j for j in jobs if job_status(root, j) != "done"], spec.methods)
+                for job in pending:
+                    key = job_dir(root, job)
+                    if key in refs:  # shared with a spec submitted before
+                        continue
+                    deps = [refs[d] for d in (job_dir(root, by_name[n]) for n in job.after) if d in refs]
+                    refs[key] = remote.remote(job, str(root), driver, None, *deps)
+            by_key = _collect_keyed(ray, refs, progress)
+            cpus = (
+                num_cpus or (int(ray.cluster_resources().get("CPU", 0)) if address else os.cpu_count()) or 1
+            )
+        finally:
+            ray.shutdown()
+    wall = time.perf_counter() - start
+    summaries = []
+    for spec, root, jobs in zip(specs, roots, planned, strict=True):
+        mine = [by_key[job_dir(root, j)] for j in jobs if job_dir(root, j) in by_key]
+        summary = _summarise(spec, scale, jobs, mine, wall, cpus)
+        if mine:
+            atomic_write_text(root / SUMMARY, json.dumps(summary, indent=2))
+        summaries.append(summary)
+    failed = [r for r in by_key.values() if not r.ok]
+    if failed:
+        raise RunError("jobs failed:\n" + "\n".join(f"  {r.name}: {r.error}" for r in failed))
+    return summaries
+
+
+def _collect_keyed(ray, refs: dict[Path, object], progress) -> dict[Path, JobResult]:
+    key_of = {ref: key for key, ref in refs.items()}
+    waiting, out = list(refs.values()), {}
+    while waiting:
+        done, waiting = ray.wait(waiting, num_returns=1)
+        out[key_of[done[0]]] = result = ray.get(done[0])
+        if progress is not None:
+            progress(result, len(out), len(refs))
+    return out
+
+
 def by_method_priority(jobs: list[Job], methods) -> list[Job]:
     """`jobs` in the order of the spec's methods (experts first), plan order within a method.
     Ray starts jobs in submission order as cores free up, so the first methods' seeds finish

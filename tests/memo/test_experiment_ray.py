@@ -183,3 +183,30 @@ def test_killed_experiment_resumes_to_the_same_table(tiny, uninterrupted, ray_te
     assert reused >= 1 and ran + reused == 8
     assert _report(spec, root, work) == _report(spec, uninterrupted[0], work)
     assert_ray_left_nothing_behind(ray_temp_dir)
+
+
+def test_several_specs_run_in_one_ray_session_sharing_their_pretraining(tmp_path, ray_temp_dir):
+    """`memo experiment run A B --runs DIR`: one Ray session for both; B reuses A's pretraining
+    (pretraining_from), which runs once; each spec gets its summary in its own root."""
+    a = tmp_path / "tiny.yaml"
+    a.write_text(SPEC.format(robots=ROOT / "robots").replace("seeds: [0, 1]", "seeds: [0]"))
+    b = tmp_path / "tiny-8.yaml"
+    b.write_text(
+        a.read_text()
+        .replace("name: tiny", "name: tiny-8")
+        .replace("centipede-6.yaml]", "centipede-8.yaml]\npretraining_from: tiny.yaml")
+    )
+    runs = tmp_path / "runs"
+    proc = _memo("experiment", "run", str(a), str(b), "--scale", "smoke", "--runs", str(runs), "--num-cpus", "2",
+                 cwd=tmp_path)  # fmt: skip
+    out, _ = proc.communicate(timeout=600)
+    assert proc.returncode == 0, out
+    assert out.count("pretrain/seed0/expert: ok") == 1 and out.count(": ok in") == 6, out
+    for spec, robot in (("tiny", "centipede-6"), ("tiny-8", "centipede-8")):
+        root = runs / spec / "smoke"
+        assert (root / "experiment-summary.json").is_file()
+        for method in ("memo", "rl-mlp"):
+            assert (root / "transfer" / robot / method / "seed0" / "experiment-job.json").is_file()
+    assert not (runs / "tiny-8" / "smoke" / "pretrain").exists()
+    assert (runs / "tiny" / "smoke" / "logs" / "pretrain__seed0__expert.log").read_text().count("$ ") == 1
+    assert_ray_left_nothing_behind(ray_temp_dir)
