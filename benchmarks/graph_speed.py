@@ -36,12 +36,7 @@ def dense_variant(pol):
 
     def states(obs):
         B, H = obs.shape[0], pol.hidden
-        parts = []
-        for i, t in enumerate(pol.types):
-            nodes = getattr(pol, f"_nodes_{i}")
-            x = obs[:, getattr(pol, f"_cols_{i}")].view(B, len(nodes), -1)
-            parts.append(torch.tanh(pol.node_types[t].encoder(x)))
-        h = torch.cat(parts, dim=1).index_select(1, pol._node_order)
+        h = pol.initial_states(obs)
         w = torch.cat([pol.messages["down"].weight, pol.messages["up"].weight])
         b = torch.cat([pol.messages["down"].bias, pol.messages["up"].bias])
         for _ in range(pol.steps):

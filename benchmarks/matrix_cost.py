@@ -41,29 +41,23 @@ from memo.experiments.runner import DONE_MARKER  # noqa: E402
 from memo.experiments.spec import PPO_PRETRAINED  # noqa: E402
 
 
-def _arg(job: Job, flag: str) -> str:
-    return job.args[job.args.index(flag) + 1]
-
-
 def policy_kind(job: Job) -> str:
     """The policy a PPO job trains: train's --policy; a transfer's source method's kind."""
     if job.args[0] == "train":
-        return _arg(job, "--policy")
+        return job.arg("--policy")
     if job.method in IMITATION_ABLATION:
         return "modular"
     return PPO_PRETRAINED.get(job.method, ("modular",))[0]
 
 
 def ppo_class(job: Job) -> tuple:
-    robot = job.args[1] if job.args[0] == "train" else _arg(job, "--to")
-    return (policy_kind(job), robot, _arg(job, "--task"), int(_arg(job, "--num-envs")),
-            int(_arg(job, "--num-steps")), int(_arg(job, "--minibatches")))  # fmt: skip
+    robot = job.args[1] if job.args[0] == "train" else job.arg("--to")
+    return (policy_kind(job), robot, job.arg("--task"), int(job.arg("--num-envs")),
+            int(job.arg("--num-steps")), int(job.arg("--minibatches")))  # fmt: skip
 
 
 def updates(job: Job) -> int:
-    return math.ceil(
-        int(_arg(job, "--steps")) / (int(_arg(job, "--num-envs")) * int(_arg(job, "--num-steps")))
-    )
+    return math.ceil(int(job.arg("--steps")) / (int(job.arg("--num-envs")) * int(job.arg("--num-steps"))))
 
 
 def finished_cpu(root: Path, job: Job) -> float | None:
@@ -207,7 +201,7 @@ def _write_measured(path: Path | None, cache: dict[str, float]) -> None:
 
 def _imitation_home(job: Job, root: Path) -> str:
     """The train robot of an imitation job: its expert's run directory's parent experiment."""
-    return str(Path(_arg(job, "--expert")).parents[2])
+    return str(Path(job.arg("--expert")).parents[2])
 
 
 if __name__ == "__main__":

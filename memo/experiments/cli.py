@@ -28,8 +28,28 @@ def _fail(err: Exception) -> None:
     raise typer.Exit(1)
 
 
-def _root(spec, scale: str, root: Path | None) -> Path:
-    return root if root is not None else Path("runs/experiments") / spec.name / scale
+RUNS = typer.Option(
+    None, help="with several specs: their runs, RUNS/<name>/<scale> (default runs/experiments)"
+)
+DEFAULT_RUNS = Path("runs/experiments")
+
+
+def _root(spec, scale: str, root: Path | None, runs: Path | None = None) -> Path:
+    """--root when given, else RUNS/<name>/<scale> (the default layout)."""
+    return root if root is not None else (runs or DEFAULT_RUNS) / spec.name / scale
+
+
+def _load_specs(paths: list[Path], root: Path | None, storage: str | None = None) -> list:
+    """The specs; --root and --storage name one experiment's runs, so several specs refuse them."""
+    from memo.experiments import load_experiment
+
+    specs = [load_experiment(p) for p in paths]
+    if len(specs) > 1 and (root is not None or storage is not None):
+        raise RunError(
+            "--root and --storage name one experiment's runs; with several specs give --runs (each "
+            "spec's runs in RUNS/<name>/<scale>), or give the specs one at a time"
+        )
+    return specs
 
 
 @app.command()
@@ -37,9 +57,7 @@ def run(
     spec_paths: list[Path] = typer.Argument(..., help="experiment YAML(s) (experiments/*.yaml)"),
     scale: str = SCALE,
     root: Path = ROOT,
-    runs: Path = typer.Option(
-        None, help="with several specs: where their runs go, RUNS/<name>/<scale> (default runs/experiments)"
-    ),
+    runs: Path = RUNS,
     address: str = typer.Option(None, help="address of an existing Ray cluster (default: start a local one)"),
     num_cpus: int = typer.Option(None, help="local Ray CPUs (default: all); one job per CPU"),
     storage: str = STORAGE,
@@ -48,7 +66,6 @@ def run(
     """Pretrain once, run every (method, seed) transfer in parallel on Ray; rerun to resume.
     Several specs run in one Ray session (the cores stay busy across them), each in
     RUNS/<name>/<scale>."""
-    from memo.experiments import load_experiment
     from memo.experiments.runner import run_experiment, run_experiments
 
     def progress(result, done, total):
@@ -56,14 +73,9 @@ def run(
         console.print(f"[{done}/{total}] {result.name}: {state} in {result.wall_s:.0f} s")
 
     try:
-        specs = [load_experiment(p) for p in spec_paths]
+        specs = _load_specs(spec_paths, root, storage)
         if len(specs) > 1:
-            if root is not None or storage is not None:
-                raise RunError(
-                    "--root and --storage name one experiment's runs; with several specs give --runs "
-                    "(each spec's runs in RUNS/<name>/<scale>), or run them one at a time"
-                )
-            where = runs or Path("runs/experiments")
+            where = runs or DEFAULT_RUNS
             for summary in run_experiments(specs, scale, where, address, num_cpus, progress):
                 console.print(
                     f"{summary['experiment']}: {summary['ran']} jobs run (a shared one counted in each "
@@ -71,7 +83,7 @@ def run(
                 )
             return
         spec = specs[0]
-        where = root if root is not None else _under(runs, spec, scale) or _root(spec, scale, None)
+        where = _root(spec, scale, root, runs)
         summary = run_experiment(spec, scale, where, address, num_cpus, progress, storage, push_every)
     except RunError as err:
         _fail(err)
@@ -79,11 +91,6 @@ def run(
         f"{summary['ran']} jobs run, {summary['reused']} reused, wall {summary['wall_s']} s, "
         f"cores busy {summary['core_busy_share']}; runs in {storage or where}"
     )
-
-
-RUNS = typer.Option(
-    None, help="with several specs: where their runs are, RUNS/<name>/<scale> (default runs/experiments)"
-)
 
 
 @app.command()
@@ -99,29 +106,17 @@ def report(
     --storage, the finished runs are first copied from storage into --root. With several specs,
     each gets its report and OVERVIEW.md (one table of every pair x method, a grid of curves)
     is written across them."""
-    from memo.experiments import load_experiment
-
     try:
-        specs = [load_experiment(p) for p in spec_paths]
-        if len(specs) > 1 and (root is not None or storage is not None):
-            raise RunError(
-                "--root and --storage name one experiment's runs; with several specs give --runs "
-                "(each spec's runs in RUNS/<name>/<scale>) and report from storage one spec at a time"
-            )
+        specs = _load_specs(spec_paths, root, storage)
         if len(specs) == 1:
-            path = _report_one(
-                spec_paths[0], specs[0], scale, root if root else _under(runs, specs[0], scale), storage
-            )
+            given = root if root is not None or runs is None else _root(specs[0], scale, None, runs)
+            path = _report_one(spec_paths[0], specs[0], scale, given, storage)
         else:
-            path = _report_many(spec_paths, specs, scale, runs or Path("runs/experiments"), out)
+            path = _report_many(spec_paths, specs, scale, runs or DEFAULT_RUNS, out)
     except RunError as err:
         _fail(err)
     typer.echo(path.read_text())
     console.print(f"report in {path}")
-
-
-def _under(runs: Path | None, spec, scale: str) -> Path | None:
-    return None if runs is None else runs / spec.name / scale
 
 
 def _report_one(spec_path: Path, spec, scale: str, root: Path | None, storage: str | None) -> Path:
@@ -163,15 +158,11 @@ def status(
 ):
     """How far each experiment is (jobs done, interrupted and how far, not started, per method);
     runs nothing."""
-    from memo.experiments import load_experiment
     from memo.experiments.status import status_lines
 
     try:
-        specs = [load_experiment(p) for p in spec_paths]
-        if len(specs) > 1 and root is not None:
-            raise RunError("--root names one experiment's runs; with several specs give --runs")
-        for spec in specs:
-            where = root if root is not None else _under(runs, spec, scale) or _root(spec, scale, None)
+        for spec in _load_specs(spec_paths, root):
+            where = _root(spec, scale, root, runs)
             typer.echo("\n".join(status_lines(spec, scale, where)))
     except RunError as err:
         _fail(err)

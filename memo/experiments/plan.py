@@ -38,6 +38,11 @@ class Job:
     home: str = ""  # the experiment root its run directory is in, when not this experiment's
     # (a pretraining shared with another experiment: spec.pretraining_from)
 
+    def arg(self, flag: str) -> str | None:
+        """The value its command gives `flag` (e.g. "--steps"), None when it gives none."""
+        args = list(self.args)
+        return args[args.index(flag) + 1] if flag in args and args.index(flag) + 1 < len(args) else None
+
 
 def job_dir(root: Path, job: Job) -> Path:
     """The job's run directory: under its home root, else under the experiment's `root`."""

@@ -175,11 +175,6 @@ def _merge(into: dict[str, int], more: dict[str, int]) -> None:
         into[c] = into.get(c, 0) + n
 
 
-def _arg(job: Job, flag: str) -> str | None:
-    args = list(job.args)
-    return args[args.index(flag) + 1] if flag in args and args.index(flag) + 1 < len(args) else None
-
-
 def _steps(x: float) -> str:
     return f"{x:,.0f}"
 
@@ -213,7 +208,7 @@ def target_title(spec: ExperimentSpec, name: str) -> str:
     """'centipede-6 -> centipede-12' (structure), 'centipede-6: locomotion-frozen -> locomotion-gap'
     (task), with the broken joints counted."""
     train = Path(spec.train_robot).stem
-    target = next((t for t in spec.targets() if t.name == name), None)
+    target = spec.target(name)
     if target is None:
         return f"{train} -> {name}"
     if target.kind == "task":
@@ -223,7 +218,7 @@ def target_title(spec: ExperimentSpec, name: str) -> str:
 
 
 def _target_line(spec: ExperimentSpec, name: str) -> str:
-    target = next((t for t in spec.targets() if t.name == name), None)
+    target = spec.target(name)
     line = f"Task `{Path(spec.task).stem}`, {target_title(spec, name)}"
     if target is not None and target.kind == "task":
         line = f"Task transfer, {target_title(spec, name)}"
@@ -309,7 +304,7 @@ def write_report(spec: ExperimentSpec, scale: str, root: Path, command: str) -> 
         for m in by.values():
             _merge(group_commits, m.commits)
         first = next(iter(jobs_by.values()))[0]
-        transfer_steps = _arg(first, "--steps") or f"{b.transfer_steps}"
+        transfer_steps = first.arg("--steps") or f"{b.transfer_steps}"
         seeds = sorted({j.seed for jobs in jobs_by.values() for j in jobs})
         budget = (
             (f"Variant `{variant}`. " if variant else "") + f"{_target_line(spec, robot)}. Budget: expert "

@@ -44,8 +44,8 @@ import numpy as np
 from memo.errors import RunError
 from memo.experiments.plan import Job, plan
 from memo.experiments.reporting import commit_line, job_commit, target_title, transfer_groups
-from memo.experiments.runner import DONE_MARKER, code_commit
-from memo.experiments.spec import ExperimentSpec, Target
+from memo.experiments.runner import code_commit, job_status
+from memo.experiments.spec import ExperimentSpec
 from memo.runs import RunDir, atomic_write_text, read_checkpoint
 
 # Observations are raw (the policy's normaliser comes after the noise). Their entries are of
@@ -201,10 +201,6 @@ class Group:
     commits: dict[str, int] = field(default_factory=dict)
 
 
-def _targets(spec: ExperimentSpec) -> dict[str, Target]:
-    return {t.name: t for t in spec.targets()}
-
-
 def _joints(path: Path) -> tuple[str, ...]:
     from memo.envs import load_robot
 
@@ -213,11 +209,10 @@ def _joints(path: Path) -> tuple[str, ...]:
 
 def _status(root: Path, job: Job) -> str:
     """'' when finished, else why the job is skipped."""
-    if (root / job.name / DONE_MARKER).is_file():
+    status = job_status(root, job)
+    if status == "done":
         return ""
-    if (root / job.name).exists():
-        return "not finished (no done marker)"
-    return "not started"
+    return "not started" if status == "new" else "not finished (no done marker)"
 
 
 def run_robustness(
@@ -232,12 +227,11 @@ def run_robustness(
     if episodes < 1:
         raise RunError(f"--episodes must be >= 1, got {episodes}")
     groups_by = transfer_groups(plan(spec, scale, root), spec.methods)
-    targets = _targets(spec)
-    joints = {name: _joints(spec.robot_path(targets[name].robot)) for name in {r for _, r in groups_by}}
+    joints = {name: _joints(spec.robot_path(spec.target(name).robot)) for name in {r for _, r in groups_by}}
     total = sum(len(jobs) for by in groups_by.values() for jobs in by.values())
     groups, skipped, i = [], [], 0
     for (variant, robot), by in groups_by.items():
-        already = targets[robot].broken_joints
+        already = spec.target(robot).broken_joints
         conds = conditions(joints[robot], seed, already)
         drawn = tuple(j for j in conds[-1].options["broken_joints"] if j not in already)
         group = Group(variant, robot, conds, drawn, len(joints[robot]), already)

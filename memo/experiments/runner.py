@@ -356,7 +356,7 @@ def _run_locked(spec, scale, root, address, num_cpus, progress, store=None, push
         for job in pending:  # plan() lists dependencies before dependants
             deps = [refs[d] for d in job.after if d in refs]
             refs[job.name] = remote.remote(job, str(root), driver, stored, *deps)
-        results = _collect(ray, refs, progress)
+        results = list(_collect(ray, refs, progress).values())
         cpus = num_cpus or (int(ray.cluster_resources().get("CPU", 0)) if address else os.cpu_count()) or 1
     finally:
         ray.shutdown()
@@ -408,7 +408,7 @@ def run_experiments(
                         continue
                     deps = [refs[d] for d in (job_dir(root, by_name[n]) for n in job.after) if d in refs]
                     refs[key] = remote.remote(job, str(root), driver, None, *deps)
-            by_key = _collect_keyed(ray, refs, progress)
+            by_key = _collect(ray, refs, progress)
             cpus = (
                 num_cpus or (int(ray.cluster_resources().get("CPU", 0)) if address else os.cpu_count()) or 1
             )
@@ -428,7 +428,8 @@ def run_experiments(
     return summaries
 
 
-def _collect_keyed(ray, refs: dict[Path, object], progress) -> dict[Path, JobResult]:
+def _collect(ray, refs: dict, progress) -> dict:
+    """Each ref's JobResult under its key, as they finish (in that order), reporting each."""
     key_of = {ref: key for key, ref in refs.items()}
     waiting, out = list(refs.values()), {}
     while waiting:
@@ -459,17 +460,6 @@ def _run_after(job: Job, root: str, driver: tuple[str, int], stored, *deps: JobR
         return run_job(job, root, driver=driver)
     uri, where, every = stored
     return run_stored_job(job, root, uri, where, driver=driver, push_every_s=every)
-
-
-def _collect(ray, refs: dict[str, object], progress) -> list[JobResult]:
-    waiting, results = list(refs.values()), []
-    while waiting:
-        done, waiting = ray.wait(waiting, num_returns=1)
-        result = ray.get(done[0])
-        results.append(result)
-        if progress is not None:
-            progress(result, len(results), len(refs))
-    return results
 
 
 def _summarise(

@@ -212,6 +212,10 @@ class ExperimentSpec(_Strict):
             out.append(Target(f"{train}@{Path(task).stem}", self.train_robot, task, kind="task"))
         return out
 
+    def target(self, name: str) -> Target | None:
+        """The transfer target named `name` (a run folder under transfer/), None if none is."""
+        return next((t for t in self.targets() if t.name == name), None)
+
     def settings_by_variant(self) -> dict[str, Settings]:
         """{"": settings} for a spec without variants, else the variants."""
         return dict(self.variants) if self.variants else {"": self.settings}

@@ -28,8 +28,7 @@ def _progress(root: Path, job: Job) -> str:
 
     run = RunDir(job_dir(root, job))
     step = int(read_checkpoint(run.latest).get("global_step", 0))
-    args = list(job.args)
-    total = args[args.index("--steps") + 1] if "--steps" in args else None
+    total = job.arg("--steps")
     return f"{job.name} at {step:,}" + (f" of {int(total):,} steps" if total else " steps")
 
 

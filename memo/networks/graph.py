@@ -178,15 +178,20 @@ class NerveNetPolicy(BodyGraphPolicy):
             persistent=False,
         )
 
-    def node_states(self, obs: torch.Tensor) -> torch.Tensor:
-        """obs [B, obs_dim] -> node states [B, N, H] after the T propagation steps."""
-        B, H = obs.shape[0], self.hidden
+    def initial_states(self, obs: torch.Tensor) -> torch.Tensor:
+        """obs [B, obs_dim] -> h_0 [B, N, H]: each node's input through its type's encoder."""
+        B = obs.shape[0]
         parts = []
         for i, t in enumerate(self.types):
             nodes = getattr(self, f"_nodes_{i}")
             x = obs[:, getattr(self, f"_cols_{i}")].view(B, len(nodes), -1)
             parts.append(torch.tanh(self.node_types[t].encoder(x)))
-        h = torch.cat(parts, dim=1).index_select(1, self._node_order)  # [B, N, H]
+        return torch.cat(parts, dim=1).index_select(1, self._node_order)
+
+    def node_states(self, obs: torch.Tensor) -> torch.Tensor:
+        """obs [B, obs_dim] -> node states [B, N, H] after the T propagation steps."""
+        B, H = obs.shape[0], self.hidden
+        h = self.initial_states(obs)  # [B, N, H]
         N = h.shape[1]
         for _ in range(self.steps):
             down = torch.tanh(self.messages["down"](h)).index_select(1, self._parent)  # [B, J, H]

@@ -31,6 +31,24 @@ def fake_partition(n_legs: int = 2, with_body: bool = True, robot: str = "fake")
     return Partition(robot=robot, root_body="root", types=types, modules=tuple(modules))
 
 
+def modular_config(partition: Partition, g: int, q: int, d: int, module_hidden=(8, 8), **net):
+    """The modular PolicyConfig of `partition` with a global part of g and local parts of q
+    entries per joint, master width d; `net`: further PolicyConfig fields (master_input, ...)."""
+    from memo.networks import PolicyConfig
+
+    s = ObservationStructure.from_partition(partition, g, q)
+    return PolicyConfig(
+        kind="modular",
+        obs_dim=s.size,
+        act_dim=s.n_joints,
+        master_dim=d,
+        module_hidden=module_hidden,
+        partition=partition,
+        structure=s,
+        **net,
+    )
+
+
 class FakeEnv:
     GLOBAL_DIM, LOCAL_DIM, EPISODE = 3, 2, 32
     TERMINATE_P = 0.02

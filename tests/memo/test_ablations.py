@@ -11,7 +11,7 @@ import sys
 import numpy as np
 import pytest
 import torch
-from fake_env import FakeEnv, fake_partition
+from fake_env import FakeEnv, fake_partition, modular_config
 from typer.testing import CliRunner
 
 from memo.cli import app
@@ -27,27 +27,15 @@ from memo.networks import PolicyConfig, build_policy
 from memo.networks.modular import reference_forward
 from memo.ppo import PPO, PPOConfig, evaluate, policy_loss
 from memo.runs import RunDir, read_checkpoint
-from morphogen.envs.structure import ObservationStructure
 
 R = "robots/centipede-4.yaml"
 
 
 def _modular(master_noise=0.0, d=8, seed=0):
     """A tiny modular policy on the fake partition (two 2-joint legs and a 1-joint body)."""
-    p = fake_partition()
-    s = ObservationStructure.from_partition(p, 3, 2)
-    cfg = PolicyConfig(
-        kind="modular",
-        obs_dim=s.size,
-        act_dim=s.n_joints,
-        master_dim=d,
-        module_hidden=(8, 8),
-        master_noise=master_noise,
-        partition=p,
-        structure=s,
-    )
+    cfg = modular_config(fake_partition(), 3, 2, d, master_noise=master_noise)
     torch.manual_seed(seed)
-    return build_policy(cfg), s
+    return build_policy(cfg), cfg.structure
 
 
 def _exact_jacobians(policy, obs: torch.Tensor) -> torch.Tensor:

@@ -6,28 +6,18 @@ from pathlib import Path
 
 import pytest
 import torch
+from fake_env import modular_config
 
 import morphogen
-from memo.networks import PolicyConfig, build_policy
+from memo.networks import build_policy
 from memo.networks.modular import ModularPolicy, reference_forward
-from morphogen.envs.structure import ObservationStructure
 
 ROBOTS = sorted((Path(__file__).resolve().parents[2] / "robots").glob("*.yaml"))
 TOL = {"rtol": 1e-4, "atol": 1e-5}  # float32 sums in another order, weights ~N(0, 0.5)
 
 
 def _policy(robot, module_hidden=(6, 5), d=8, seed=0):
-    partition = morphogen.build_file(robot).partition
-    s = ObservationStructure.from_partition(partition, 16, 14)
-    cfg = PolicyConfig(
-        kind="modular",
-        obs_dim=s.size,
-        act_dim=s.n_joints,
-        master_dim=d,
-        module_hidden=module_hidden,
-        partition=partition,
-        structure=s,
-    )
+    cfg = modular_config(morphogen.build_file(robot).partition, 16, 14, d, module_hidden)
     torch.manual_seed(seed)
     policy = build_policy(cfg)
     with torch.no_grad():  # random weights everywhere, biases included (they start at zero)

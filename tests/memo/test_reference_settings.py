@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from fake_env import modular_config
 
 import morphogen
 from memo.imitation import ImitationConfig, master_penalty
@@ -21,18 +22,8 @@ ROBOTS = sorted((ROOT / "robots").glob("*.yaml"))
 
 
 def _policy(partition, master_input="full", critic_input="full", g=16, q=14, d=8, seed=0):
-    s = ObservationStructure.from_partition(partition, g, q)
-    cfg = PolicyConfig(
-        kind="modular",
-        obs_dim=s.size,
-        act_dim=s.n_joints,
-        master_dim=d,
-        module_hidden=(6, 5),
-        master_input=master_input,
-        critic_input=critic_input,
-        partition=partition,
-        structure=s,
-    )
+    cfg = modular_config(partition, g, q, d, (6, 5), master_input=master_input, critic_input=critic_input)
+    s = cfg.structure
     torch.manual_seed(seed)
     policy = build_policy(cfg)
     with torch.no_grad():  # random weights everywhere, biases included (they start at zero)
