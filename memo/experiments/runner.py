@@ -348,16 +348,17 @@ def _run_locked(spec, scale, root, address, num_cpus, progress, store=None, push
     # Without storage a job is never retried by Ray (its rerun is the next `memo experiment run`);
     # with it, a job whose node died is rerun on another and resumes from its last push.
     remote = ray.remote(num_cpus=1, max_retries=0 if store is None else NODE_RETRIES)(_run_after)
-    refs: dict[str, object] = {}
     driver = (socket.gethostname(), os.getpid())
     stored = None if store is None else (store.uri, (spec.name, scale), push_every_s)
+    names = {j.name for j in pending}
+    queue = [
+        Queued(j.name, j, tuple(d for d in j.after if d in names), (j, str(root), driver, stored))
+        for j in pending
+    ]
     start = time.perf_counter()
     try:
-        for job in pending:  # plan() lists dependencies before dependants
-            deps = [refs[d] for d in job.after if d in refs]
-            refs[job.name] = remote.remote(job, str(root), driver, stored, *deps)
-        results = list(_collect(ray, refs, progress).values())
-        cpus = num_cpus or (int(ray.cluster_resources().get("CPU", 0)) if address else os.cpu_count()) or 1
+        results = list(_schedule(ray, remote, queue, progress).values())
+        cpus = _cluster_cpus(ray, num_cpus, address)
     finally:
         ray.shutdown()
     wall = time.perf_counter() - start
@@ -383,8 +384,9 @@ def run_experiments(
     """Run (or resume) several experiments in one Ray session, each in RUNS/<name>/<scale>; one
     summary per spec. The cores stay busy across them: a spec's last jobs (its slowest seed's
     transfers) run beside the next spec's first, where one `memo experiment run` per spec would
-    leave cores idle at each spec's end. Jobs are submitted spec by spec, then method by method;
-    a job two specs plan (a shared pretraining) is submitted once."""
+    leave cores idle at each spec's end. A free core takes the first job whose dependencies
+    finished, in the order spec by spec, then method by method (so an earlier spec's transfers
+    go before a later spec's pretraining); a job two specs plan (a shared pretraining) runs once."""
     roots = [runs / spec.name / scale for spec in specs]
     with contextlib.ExitStack() as stack:
         for root in roots:
@@ -393,7 +395,7 @@ def run_experiments(
         ray = _init_ray(address, num_cpus)
         remote = ray.remote(num_cpus=1, max_retries=0)(_run_after)
         driver = (socket.gethostname(), os.getpid())
-        refs: dict[Path, object] = {}  # job directory -> its Ray ref, across specs
+        queue: dict[Path, Queued] = {}  # job directory -> the job, across specs, in priority order
         planned = []
         start = time.perf_counter()
         try:
@@ -404,14 +406,12 @@ def run_experiments(
                 pending = by_method_priority([j for j in jobs if job_status(root, j) != "done"], spec.methods)
                 for job in pending:
                     key = job_dir(root, job)
-                    if key in refs:  # shared with a spec submitted before
+                    if key in queue:  # shared with a spec queued before
                         continue
-                    deps = [refs[d] for d in (job_dir(root, by_name[n]) for n in job.after) if d in refs]
-                    refs[key] = remote.remote(job, str(root), driver, None, *deps)
-            by_key = _collect(ray, refs, progress)
-            cpus = (
-                num_cpus or (int(ray.cluster_resources().get("CPU", 0)) if address else os.cpu_count()) or 1
-            )
+                    deps = tuple(d for d in (job_dir(root, by_name[n]) for n in job.after) if d in queue)
+                    queue[key] = Queued(key, job, deps, (job, str(root), driver, None))
+            by_key = _schedule(ray, remote, list(queue.values()), progress)
+            cpus = _cluster_cpus(ray, num_cpus, address)
         finally:
             ray.shutdown()
     wall = time.perf_counter() - start
@@ -428,30 +428,77 @@ def run_experiments(
     return summaries
 
 
-def _collect(ray, refs: dict, progress) -> dict:
-    """Each ref's JobResult under its key, as they finish (in that order), reporting each."""
-    key_of = {ref: key for key, ref in refs.items()}
-    waiting, out = list(refs.values()), {}
-    while waiting:
-        done, waiting = ray.wait(waiting, num_returns=1)
-        out[key_of[done[0]]] = result = ray.get(done[0])
-        if progress is not None:
-            progress(result, len(out), len(refs))
+@dataclass(frozen=True)
+class Queued:
+    """A job waiting to run: its key, the keys of the queued jobs it needs, _run_after's args."""
+
+    key: object
+    job: Job
+    needs: tuple
+    args: tuple
+
+
+def _schedule(ray, remote, queue: list[Queued], progress) -> dict:
+    """Run the queued jobs on Ray; each one's JobResult under its key, in the order they finish.
+
+    The driver keeps the order: whenever a core is free it submits the first job in `queue`
+    whose needs have all finished, and at most as many jobs as the cluster has CPUs are
+    submitted at once. (Ray's own queue is first come, first served by the time a task's
+    arguments are ready: with every job submitted at once, a dependant, ready only once its
+    pretraining finished, ran after every job of every later experiment that needed nothing.)
+    A job whose needs failed is skipped without being submitted."""
+    waiting, running, out = list(queue), {}, {}
+    while waiting or running:
+        capacity = max(1, int(ray.cluster_resources().get("CPU", 1)))  # nodes may join or leave
+        for item in list(waiting):
+            if len(running) >= capacity:
+                break
+            if not all(k in out for k in item.needs):
+                continue
+            waiting.remove(item)
+            broken = [out[k].name for k in item.needs if not out[k].ok]
+            if broken:
+                _finish(
+                    out,
+                    item.key,
+                    JobResult(item.job.name, False, False, 0.0, 0.0, "", f"skipped: {broken} failed"),
+                    len(queue),
+                    progress,
+                )
+                continue
+            running[remote.remote(*item.args, *(out[k] for k in item.needs))] = item.key
+        if not running:
+            if waiting:  # cannot happen for a queue in dependency order; a guard against a hang
+                raise RunError(f"jobs wait for jobs not queued: {[w.job.name for w in waiting]}")
+            break
+        done, _ = ray.wait(list(running), num_returns=1)
+        _finish(out, running.pop(done[0]), ray.get(done[0]), len(queue), progress)
     return out
+
+
+def _finish(out: dict, key, result: JobResult, total: int, progress) -> None:
+    out[key] = result
+    if progress is not None:
+        progress(result, len(out), total)
+
+
+def _cluster_cpus(ray, num_cpus: int | None, address: str | None) -> int:
+    return num_cpus or (int(ray.cluster_resources().get("CPU", 0)) if address else os.cpu_count()) or 1
 
 
 def by_method_priority(jobs: list[Job], methods) -> list[Job]:
     """`jobs` in the order of the spec's methods (experts first), plan order within a method.
-    Ray starts jobs in submission order as cores free up, so the first methods' seeds finish
+    The driver starts jobs in this order as cores free up, so the first methods' seeds finish
     first: a comparison of the main methods is complete before the ablations listed after them
     have started. Dependencies stay before dependants: a job depends on the expert or on the
-    pretraining of its own method, which comes earlier in plan order."""
+    pretraining of its own method, which comes earlier in plan order (`_schedule` submits each
+    job once they finished)."""
     rank = {m: i for i, m in enumerate(methods)}
     return sorted(jobs, key=lambda j: -1 if not j.method else rank.get(j.method, len(rank)))
 
 
 def _run_after(job: Job, root: str, driver: tuple[str, int], stored, *deps: JobResult) -> JobResult:
-    """Run `job` once the jobs it needs have finished (Ray passes their results as `deps`).
+    """Run `job` (submitted once the jobs it needs have finished, their results as `deps`).
     `stored`: None (runs in `root`) or (storage URI, (experiment, scale), push interval)."""
     broken = [d.name for d in deps if not d.ok]
     if broken:
