@@ -18,7 +18,7 @@ from morphogen.envs.structure import ObservationStructure
 from morphogen.partition import Partition
 
 # 2: master_input / critic_input stored, the whole observation structure stored. Format 1 (no
-# "format" key) is what runs written before 2026-12-15 hold, e.g. the shipped pretrained/ runs:
+# "format" key) is what runs written before 2026-12-15 hold (e.g. tests/fixtures/format1-worm-6):
 # their master and critic read the global part only.
 POLICY_CONFIG_FORMAT = 2
 INPUTS = ("full", "global")  # what the master / the critic read: the whole obs or its global part

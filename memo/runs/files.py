@@ -30,8 +30,8 @@ from memo.errors import RunError
 
 REQUIRED_KEYS = ("policy_config", "policy", "normalizer", "robot")
 LATEST, BEST = "latest.pt", "best.pt"
-# 2: checkpoints say their format. Format 1 (no "format" key): what the shipped pretrained/ runs
-# hold, read with the earlier meanings (memo.networks.config, memo.envs.stored_env_options) to
+# 2: checkpoints say their format. Format 1 (no "format" key): what runs written before 2026-12-15
+# hold (tests/fixtures/format1-worm-6), read with the earlier meanings (memo.networks.config, memo.envs.stored_env_options) to
 # evaluate or transfer from, never resumed (`resumable`).
 CHECKPOINT_FORMAT = 2
 READABLE_FORMATS = (1, CHECKPOINT_FORMAT)

@@ -114,15 +114,15 @@ def test_a_modular_policy_learns_on_a_real_robot(tmp_path):
 
 
 def test_a_format_1_run_is_read_with_its_earlier_meanings(tmp_path):
-    """The shipped pretrained runs of other robots predate the reference settings (format 1):
-    their master and critic read the global part and their observations are root-frame."""
+    """Runs written before the reference settings (format 1; tests/fixtures/format1-worm-6 is
+    the worm-6 run shipped in pretrained/ until 2026-12-15): their master and critic read the
+    global part and their observations are root-frame."""
     from memo.runs import RunDir
 
-    old = ROOT / "pretrained" / "worm-6"
+    old = ROOT / "tests" / "fixtures" / "format1-worm-6"
     policy, _ = load_policy(old / "checkpoints" / "best.pt")
     config = RunDir(old).read_config()
-    if "format" in (old / "checkpoints" / "policy.json").read_text():
-        pytest.skip("pretrained/worm-6 has been re-exported at the current format")
+    assert "format" not in (old / "checkpoints" / "policy.json").read_text()
     assert policy.cfg.master_input == "global" and config["env_options"]["local_frame"] == "root"
     robot = load_robot(ROOT / "robots/worm-6.yaml")
     env = make_env(robot, "locomotion-frozen", 2, 0, config["env_options"])

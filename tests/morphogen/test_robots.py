@@ -90,10 +90,11 @@ def test_shipped_claws_have_position_servos(name):
 
 
 def test_partition_without_kinds_still_loads():
-    """The shipped pretrained/*/robot/partition.json predate kinds: they load with kind ""."""
+    """Partitions written before kinds (tests/fixtures/format1-claw-4: pretrained/claw-4's until
+    2026-12-15) load with kind ""."""
     from morphogen.partition import Partition
 
-    old = Partition.load(ROOT / "pretrained/claw-4/robot/partition.json")
+    old = Partition.load(ROOT / "tests/fixtures/format1-claw-4/partition.json")
     assert [m.kind for m in old.modules] == [""] * 5
     assert [m.type for m in old.modules] == ["arm"] + ["finger"] * 4
 

@@ -1,7 +1,7 @@
 <mujoco model="worm-6">
   <compiler angle="radian"/>
 
-  <option timestep="0.005" integrator="implicitfast"/>
+  <option timestep="0.005" integrator="implicitfast" jacobian="dense"/>
 
   <size nkey="1"/>
 
