@@ -62,21 +62,28 @@ def run(
     num_cpus: int = typer.Option(None, help="local Ray CPUs (default: all); one job per CPU"),
     storage: str = STORAGE,
     push_every: float = typer.Option(30.0, help="with --storage: seconds between checkpoint pushes"),
+    order: str = typer.Option(
+        "spec",
+        help="with several specs, the order jobs start in: spec (spec by spec, each method by method) "
+        "or method (method by method across the specs: every spec's main comparison first)",
+    ),
 ):
     """Pretrain once, run every (method, seed) transfer in parallel on Ray; rerun to resume.
     Several specs run in one Ray session (the cores stay busy across them), each in
     RUNS/<name>/<scale>."""
-    from memo.experiments.runner import run_experiment, run_experiments
+    from memo.experiments.runner import ORDERS, run_experiment, run_experiments
 
     def progress(result, done, total):
         state = "ok" if result.ok else f"FAILED ({result.error})"
         console.print(f"[{done}/{total}] {result.name}: {state} in {result.wall_s:.0f} s")
 
     try:
+        if order not in ORDERS:
+            raise RunError(f"--order {order!r}: one of {', '.join(ORDERS)}")
         specs = _load_specs(spec_paths, root, storage)
         if len(specs) > 1:
             where = runs or DEFAULT_RUNS
-            for summary in run_experiments(specs, scale, where, address, num_cpus, progress):
+            for summary in run_experiments(specs, scale, where, address, num_cpus, progress, order):
                 console.print(
                     f"{summary['experiment']}: {summary['ran']} jobs run (a shared one counted in each "
                     f"spec that plans it), {summary['reused']} reused; runs in {where}"

@@ -37,6 +37,7 @@ from memo.runs import RunDir, atomic_write_text, check_resumable, read_checkpoin
 DONE_MARKER = "experiment-job.json"
 SUMMARY = "experiment-summary.json"
 NODE_RETRIES = 3  # with storage: reruns of a job whose node (or worker process) died
+ORDERS = ("spec", "method")  # run_experiments: the order jobs start in across several specs
 
 
 def job_status(root: Path, job: Job) -> str:
@@ -380,13 +381,20 @@ def run_experiments(
     address: str | None = None,
     num_cpus: int | None = None,
     progress=None,
+    order: str = "spec",
 ) -> list[dict]:
     """Run (or resume) several experiments in one Ray session, each in RUNS/<name>/<scale>; one
     summary per spec. The cores stay busy across them: a spec's last jobs (its slowest seed's
     transfers) run beside the next spec's first, where one `memo experiment run` per spec would
     leave cores idle at each spec's end. A free core takes the first job whose dependencies
-    finished, in the order spec by spec, then method by method (so an earlier spec's transfers
-    go before a later spec's pretraining); a job two specs plan (a shared pretraining) runs once."""
+    finished, in `order`: "spec", spec by spec, then method by method (an earlier spec's
+    transfers go before a later spec's pretraining); "method", method by method across the
+    specs (every spec's experts, then every spec's jobs of the first method, ...; methods ranked
+    by their first appearance in the specs' lists), so that each spec's main comparison is
+    complete before any spec's later methods start. A job two specs plan (a shared pretraining)
+    runs once."""
+    if order not in ORDERS:
+        raise RunError(f"--order {order!r}: one of {', '.join(ORDERS)}")
     roots = [runs / spec.name / scale for spec in specs]
     with contextlib.ExitStack() as stack:
         for root in roots:
@@ -410,7 +418,10 @@ def run_experiments(
                         continue
                     deps = tuple(d for d in (job_dir(root, by_name[n]) for n in job.after) if d in queue)
                     queue[key] = Queued(key, job, deps, (job, str(root), driver, None))
-            by_key = _schedule(ray, remote, list(queue.values()), progress)
+            ranked = list(queue.values())
+            if order == "method":
+                ranked = by_method_across_specs(ranked, [spec.methods for spec in specs])
+            by_key = _schedule(ray, remote, ranked, progress)
             cpus = _cluster_cpus(ray, num_cpus, address)
         finally:
             ray.shutdown()
@@ -484,6 +495,17 @@ def _finish(out: dict, key, result: JobResult, total: int, progress) -> None:
 
 def _cluster_cpus(ray, num_cpus: int | None, address: str | None) -> int:
     return num_cpus or (int(ray.cluster_resources().get("CPU", 0)) if address else os.cpu_count()) or 1
+
+
+def by_method_across_specs(queue: list[Queued], method_lists: list) -> list[Queued]:
+    """`queue` (spec by spec) reordered method by method: experts first, then the methods in
+    the order they first appear in `method_lists`; the spec order kept within a method (a
+    stable sort, so a dependency, an expert or its own method's pretraining, stays first)."""
+    rank: dict[str, int] = {}
+    for methods in method_lists:
+        for m in methods:
+            rank.setdefault(m, len(rank))
+    return sorted(queue, key=lambda q: -1 if not q.job.method else rank.get(q.job.method, len(rank)))
 
 
 def by_method_priority(jobs: list[Job], methods) -> list[Job]:

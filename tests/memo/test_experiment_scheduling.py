@@ -2,6 +2,8 @@
 Ray whose oldest running job always finishes first: the order jobs start in, how many run at
 once, and what a failed dependency does."""
 
+import re
+from pathlib import Path
 from types import SimpleNamespace
 
 from memo.experiments.runner import JobResult, Queued, _schedule
@@ -67,3 +69,43 @@ def test_a_job_whose_dependency_failed_is_skipped_without_being_started():
         and "skipped" in out["A/transfer"].error
         and "A/expert" in out["A/transfer"].error
     )
+
+
+def test_method_order_runs_every_specs_main_methods_before_any_later_method(tmp_path):
+    from memo.experiments.plan import job_dir, plan
+    from memo.experiments.runner import by_method_across_specs
+    from memo.experiments.spec import load_experiment
+
+    experiments = Path(__file__).resolve().parents[2] / "experiments"
+    specs = [load_experiment(experiments / f"{n}.yaml") for n in ("centipede-6-to-12", "centipede-6-to-24")]
+    queue, names = [], {}
+    for i, spec in enumerate(specs):  # as run_experiments queues them: spec by spec
+        root = tmp_path / spec.name / "cpu"
+        jobs = {j.name: j for j in plan(spec, "cpu", root)}
+        for job in jobs.values():
+            key = job_dir(root, job)
+            if key not in names:
+                names[key] = i
+                queue.append(Queued(key, job, tuple(job_dir(root, jobs[d]) for d in job.after), ()))
+    ordered = by_method_across_specs(queue, [s.methods for s in specs])
+    seen = set()
+    for item in ordered:
+        assert set(item.needs) <= seen, f"{item.job.name} before what it needs"
+        seen.add(item.key)
+    methods = [item.job.method for item in ordered]
+    first = list(dict.fromkeys(methods))
+    assert first[:4] == ["", "memo", "rl-mlp", "rl-modular"] and first[-2:] == ["nervenet", "metamorph"]
+    assert methods == sorted(methods, key=first.index)  # method by method
+    memo_specs = [names[item.key] for item in ordered if item.job.method == "memo"]
+    assert memo_specs == sorted(memo_specs) and set(memo_specs) == {0, 1}  # both specs' MeMo, spec order
+
+
+def test_the_matrix_script_runs_every_shipped_spec_once():
+    # centipede-6-to-12-long-imitation is a side experiment of docs/RESULTS.md, run on its own
+    root = Path(__file__).resolve().parents[2]
+    script = (root / "experiments" / "run_matrix.sh").read_text()
+    listed = re.findall(r"experiments/([\w.-]+\.yaml)", script)
+    shipped = {p.name for p in (root / "experiments").glob("*.yaml")} - {
+        "centipede-6-to-12-long-imitation.yaml"
+    }
+    assert sorted(listed) == sorted(shipped)
