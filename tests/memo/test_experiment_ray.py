@@ -186,8 +186,8 @@ def test_killed_experiment_resumes_to_the_same_table(tiny, uninterrupted, ray_te
 
 
 def test_several_specs_run_in_one_ray_session_sharing_their_pretraining(tmp_path, ray_temp_dir):
-    """`memo experiment run A B --runs DIR`: one Ray session for both; B reuses A's pretraining
-    (pretraining_from), which runs once; each spec gets its summary in its own root."""
+    """`memo experiment run A B --runs DIR --order method`: one Ray session for both; B reuses A's
+    pretraining (pretraining_from), which runs once; each spec gets its summary in its own root."""
     a = tmp_path / "tiny.yaml"
     a.write_text(SPEC.format(robots=ROOT / "robots").replace("seeds: [0, 1]", "seeds: [0]"))
     b = tmp_path / "tiny-8.yaml"
@@ -198,7 +198,7 @@ def test_several_specs_run_in_one_ray_session_sharing_their_pretraining(tmp_path
     )
     runs = tmp_path / "runs"
     proc = _memo("experiment", "run", str(a), str(b), "--scale", "smoke", "--runs", str(runs), "--num-cpus", "2",
-                 cwd=tmp_path)  # fmt: skip
+                 "--order", "method", cwd=tmp_path)  # fmt: skip
     out, _ = proc.communicate(timeout=600)
     assert proc.returncode == 0, out
     assert out.count("pretrain/seed0/expert: ok") == 1 and out.count(": ok in") == 6, out
