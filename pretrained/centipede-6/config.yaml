@@ -1,5 +1,5 @@
 stage: imitate
-expert: /work/memo-runs/factorial-centipede-6-to-12/cpu/pretrain/seed0/expert-9d62c250
+expert: /work/memo-runs/centipede-6-to-12/cpu/pretrain/seed0/expert
 robot: /work/main/robots/centipede-6.yaml
 robot_name: centipede-6
 family: centipede

@@ -1,22 +1,15 @@
+# Resolved spec of centipede-6, written by morphogen; loads without its extends chain.
 name: centipede-6
 description: ''
-physics:
-  timestep: 0.005
-  friction: 1.0
-  jacobian: auto
+physics: {timestep: 0.005, friction: 1.0, jacobian: auto}
 kind: centipede
 segments: 3
 segment:
   joints:
   - name: yaw
     kind: hinge
-    axis:
-    - 0.0
-    - 0.0
-    - 1.0
-    range:
-    - -30.0
-    - 30.0
+    axis: [0.0, 0.0, 1.0]
+    range: [-30.0, 30.0]
     actuator: motor
     gear: 15.0
     kp: 20.0
@@ -24,13 +17,8 @@ segment:
     armature: 0.01
   - name: pitch
     kind: hinge
-    axis:
-    - 0.0
-    - 1.0
-    - 0.0
-    range:
-    - -20.0
-    - 20.0
+    axis: [0.0, 1.0, 0.0]
+    range: [-20.0, 20.0]
     actuator: motor
     gear: 15.0
     kp: 20.0
@@ -52,13 +40,8 @@ leg:
     joints:
     - name: hip_yaw
       kind: hinge
-      axis:
-      - 0.0
-      - 0.0
-      - 1.0
-      range:
-      - -35.0
-      - 35.0
+      axis: [0.0, 0.0, 1.0]
+      range: [-35.0, 35.0]
       actuator: motor
       gear: 12.0
       kp: 20.0
@@ -66,13 +49,8 @@ leg:
       armature: 0.01
     - name: hip_pitch
       kind: hinge
-      axis:
-      - 1.0
-      - 0.0
-      - 0.0
-      range:
-      - -30.0
-      - 40.0
+      axis: [1.0, 0.0, 0.0]
+      range: [-30.0, 40.0]
       actuator: motor
       gear: 12.0
       kp: 20.0
@@ -85,13 +63,8 @@ leg:
     joints:
     - name: knee
       kind: hinge
-      axis:
-      - 1.0
-      - 0.0
-      - 0.0
-      range:
-      - -40.0
-      - 40.0
+      axis: [1.0, 0.0, 0.0]
+      range: [-40.0, 40.0]
       actuator: motor
       gear: 10.0
       kp: 20.0
@@ -100,7 +73,4 @@ leg:
   density: 1000.0
   kind: leg
   type: leg
-head:
-  kind: head
-  radius: 0.06
-  density: 400.0
+head: {kind: head, radius: 0.06, density: 400.0}
