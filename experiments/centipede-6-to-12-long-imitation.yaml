@@ -1,7 +1,8 @@
 # Does noise injection help once the imitation is longer? centipede-6 -> centipede-12 with
 # 3x the DAgger iterations of centipede-6-to-12's cpu scale (90, the paper: 175), MeMo against
 # its no-noise ablation only. Every other budget equals centipede-6-to-12's, so its cpu expert
-# (same command, same seed) can be reused: docs/RESULTS.md says how.
+# (same command, same seed) can be reused. Run with the earlier settings; its result is in the
+# git history of docs/RESULTS.md (before 2026-12-15's worm re-run), not re-run since.
 name: centipede-6-to-12-long-imitation
 train_robot: ../robots/centipede-6.yaml
 transfer_robots: [../robots/centipede-12.yaml]

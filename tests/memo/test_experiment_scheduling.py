@@ -101,7 +101,7 @@ def test_method_order_runs_every_specs_main_methods_before_any_later_method(tmp_
 
 
 def test_the_matrix_script_runs_every_shipped_spec_once():
-    # centipede-6-to-12-long-imitation is a side experiment of docs/RESULTS.md, run on its own
+    # centipede-6-to-12-long-imitation is a side experiment of the earlier settings, run on its own
     root = Path(__file__).resolve().parents[2]
     script = (root / "experiments" / "run_matrix.sh").read_text()
     listed = re.findall(r"experiments/([\w.-]+\.yaml)", script)
