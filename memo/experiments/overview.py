@@ -95,9 +95,10 @@ def write_grid(path: Path, pairs: list[Pair], methods: list[str], columns: int =
         report.draw_curves(ax, f"{pair.spec.name}\n{pair.title}", pair.group.curves, 7, colors)
     for ax in list(axes.flat)[len(pairs) :]:
         ax.axis("off")
-    fig.supylabel(f"return (no action penalty); dashed: {report.FINAL_WINDOW}-rollout average")
+    # two short lines: one long line was taller than a one-row grid and was cut at both ends
+    fig.supylabel(f"return, no action penalty\n(dashed: {report.FINAL_WINDOW}-rollout average)")
     fig.tight_layout()
-    fig.savefig(path)
+    fig.savefig(path, bbox_inches="tight")
     plt.close(fig)
 
 
