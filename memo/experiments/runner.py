@@ -358,7 +358,7 @@ def _run_locked(spec, scale, root, address, num_cpus, progress, store=None, push
     ]
     start = time.perf_counter()
     try:
-        results = list(_schedule(ray, remote, queue, progress).values())
+        results = list(_schedule(ray, remote, queue, progress, overbook=bool(address)).values())
         cpus = _cluster_cpus(ray, num_cpus, address)
     finally:
         ray.shutdown()
@@ -421,7 +421,7 @@ def run_experiments(
             ranked = list(queue.values())
             if order == "method":
                 ranked = by_method_across_specs(ranked, [spec.methods for spec in specs])
-            by_key = _schedule(ray, remote, ranked, progress)
+            by_key = _schedule(ray, remote, ranked, progress, overbook=bool(address))
             cpus = _cluster_cpus(ray, num_cpus, address)
         finally:
             ray.shutdown()
@@ -449,7 +449,7 @@ class Queued:
     args: tuple
 
 
-def _schedule(ray, remote, queue: list[Queued], progress) -> dict:
+def _schedule(ray, remote, queue: list[Queued], progress, overbook: bool = False) -> dict:
     """Run the queued jobs on Ray; each one's JobResult under its key, in the order they finish.
 
     The driver keeps the order: whenever a core is free it submits the first job in `queue`
@@ -457,10 +457,14 @@ def _schedule(ray, remote, queue: list[Queued], progress) -> dict:
     submitted at once. (Ray's own queue is first come, first served by the time a task's
     arguments are ready: with every job submitted at once, a dependant, ready only once its
     pretraining finished, ran after every job of every later experiment that needed nothing.)
-    A job whose needs failed is skipped without being submitted."""
+    With `overbook` (a cluster given by address, which may autoscale) up to twice as many: the
+    autoscaler adds nodes only for tasks that wait for a CPU, and a job that becomes ready then
+    waits behind at most one cluster's worth of others. A job whose needs failed is skipped
+    without being submitted."""
     waiting, running, out = list(queue), {}, {}
     while waiting or running:
-        capacity = max(1, int(ray.cluster_resources().get("CPU", 1)))  # nodes may join or leave
+        cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))  # nodes may join or leave
+        capacity = 2 * cpus if overbook else cpus
         for item in list(waiting):
             if len(running) >= capacity:
                 break

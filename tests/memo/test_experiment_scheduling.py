@@ -59,6 +59,12 @@ def test_no_more_jobs_run_at_once_than_the_cluster_has_cpus():
     assert [d for _, d, _ in seen] == list(range(1, 7)) and {t for *_, t in seen} == {6}
 
 
+def test_on_a_cluster_twice_the_cpus_wait_so_an_autoscaler_sees_demand():
+    ray = FakeRay(cpus=2)
+    out = _schedule(ray, ray, [queued(f"job{i}") for i in range(9)], None, overbook=True)
+    assert ray.most_at_once == 4 and len(out) == 9
+
+
 def test_a_job_whose_dependency_failed_is_skipped_without_being_started():
     ray = FakeRay(cpus=2, failing=("A/expert",))
     queue = [queued("A/expert"), queued("A/transfer", ("A/expert",)), queued("B/job")]
