@@ -2,15 +2,23 @@
 anything: per spec and method, how many of its jobs are done, interrupted (a checkpoint to resume
 from, and how far it got) or not started, read from the run directories (memo.experiments.runner's
 job_status). A job shared with another experiment (pretraining_from) is listed under each spec
-that plans it, where it lives."""
+that plans it, where it lives.
+
+It also estimates the CPU time left: each unfinished job costs what the finished jobs of the same
+method and stage (its pretraining, or its transfer to the same target) took, by their done
+markers' CPU seconds (a job finished in one go; a resumed one recorded only its last part),
+less the share an interrupted job has done. A job with no such finished job has no estimate and
+is counted as such (benchmarks/matrix_cost.py measures those)."""
 
 from __future__ import annotations
 
+import json
+import statistics
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from memo.experiments.plan import Job, job_dir, plan
-from memo.experiments.runner import job_status
+from memo.experiments.runner import DONE_MARKER, job_status
 from memo.experiments.spec import ExperimentSpec
 
 STATES = ("done", "interrupted", "new")
@@ -20,43 +28,102 @@ STATES = ("done", "interrupted", "new")
 class MethodStatus:
     counts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(STATES, 0))
     progress: list[str] = field(default_factory=list)  # interrupted jobs: "name (step / total)"
+    left_cpu_s: float = 0.0  # estimated CPU seconds of its unfinished jobs that have an estimate
+    estimated: int = 0  # unfinished jobs with a finished job of their method and stage to go by
+    no_estimate: int = 0  # unfinished jobs without
 
 
-def _progress(root: Path, job: Job) -> str:
-    """'<name> at <step> of <total> steps' for an interrupted PPO job (from its checkpoint)."""
+def _steps(root: Path, job: Job) -> tuple[int, int | None]:
+    """(steps done, steps planned or None) of an interrupted PPO job (from its checkpoint)."""
     from memo.runs import RunDir, read_checkpoint
 
-    run = RunDir(job_dir(root, job))
-    step = int(read_checkpoint(run.latest).get("global_step", 0))
+    step = int(read_checkpoint(RunDir(job_dir(root, job)).latest).get("global_step", 0))
     total = job.arg("--steps")
-    return f"{job.name} at {step:,}" + (f" of {int(total):,} steps" if total else " steps")
+    return step, None if total is None else int(total)
+
+
+def _progress(name: str, step: int, total: int | None) -> str:
+    """'<name> at <step> of <total> steps' for an interrupted PPO job."""
+    return f"{name} at {step:,}" + (f" of {total:,} steps" if total else " steps")
+
+
+def stage(job: Job) -> tuple[str, str]:
+    """(method, "pretrain" or "transfer/<target>"): jobs that cost alike."""
+    parts = job.name.split("/")
+    return job.method or "expert", parts[0] if parts[0] == "pretrain" else "/".join(parts[:2])
+
+
+def _finished_cpu_s(root: Path, job: Job) -> float | None:
+    """The CPU seconds of a job finished in one go (its done marker), else None."""
+    try:
+        marker = json.loads((job_dir(root, job) / DONE_MARKER).read_text())
+    except (OSError, ValueError):
+        return None
+    ok = marker.get("ok") and not marker.get("resumed") and marker.get("cpu_s", 0) > 0
+    return float(marker["cpu_s"]) if ok else None
 
 
 def experiment_status(spec: ExperimentSpec, scale: str, root: Path) -> dict[str, MethodStatus]:
-    """method ("expert" for the experts) -> its jobs' states, in the spec's order."""
+    """method ("expert" for the experts) -> its jobs' states and estimated CPU time left, in the
+    spec's order."""
     out: dict[str, MethodStatus] = {}
+    costs: dict[tuple[str, str], list[float]] = {}
+    left: list[tuple[Job, float]] = []  # unfinished jobs, the share of each still to run
     for job in plan(spec, scale, root):
         status = job_status(root, job)
         state = "new" if status == "stillborn" else status
         entry = out.setdefault(job.method or "expert", MethodStatus())
         entry.counts[state] += 1
+        if state == "done":
+            cpu = _finished_cpu_s(root, job)
+            if cpu is not None:
+                costs.setdefault(stage(job), []).append(cpu)
+            continue
+        share = 1.0
         if state == "interrupted":
-            entry.progress.append(_progress(root, job))
+            step, total = _steps(root, job)
+            entry.progress.append(_progress(job.name, step, total))
+            share = 1.0 - min(step / total, 1.0) if total else 1.0
+        left.append((job, share))
+    for job, share in left:
+        entry, samples = out[job.method or "expert"], costs.get(stage(job))
+        if samples:
+            entry.left_cpu_s += share * statistics.median(samples)
+            entry.estimated += 1
+        else:
+            entry.no_estimate += 1
     order = ["expert", *spec.methods]
     return dict(sorted(out.items(), key=lambda kv: order.index(kv[0]) if kv[0] in order else len(order)))
+
+
+def _left(cpu_s: float, estimated: int, unknown: int) -> str:
+    """'~1.2 core-h left for 5 jobs, 3 without an estimate'."""
+
+    def jobs(n: int) -> str:
+        return f"{n} job{'s' * (n != 1)}"
+
+    parts = [f"~{cpu_s / 3600:.1f} core-h left for {jobs(estimated)}"] if estimated else []
+    if unknown:
+        parts.append(f"{jobs(unknown) if not estimated else unknown} without an estimate")
+    return ", ".join(parts)
 
 
 def status_lines(spec: ExperimentSpec, scale: str, root: Path) -> list[str]:
     by = experiment_status(spec, scale, root)
     total = {s: sum(m.counts[s] for m in by.values()) for s in STATES}
+    cpu_s = sum(m.left_cpu_s for m in by.values())
+    estimated, unknown = sum(m.estimated for m in by.values()), sum(m.no_estimate for m in by.values())
     lines = [
         f"{spec.name} ({scale}, {root}): {total['done']} done, {total['interrupted']} interrupted, "
-        f"{total['new']} not started",
+        f"{total['new']} not started"
+        + ("" if total["interrupted"] + total["new"] == 0 else f"; {_left(cpu_s, estimated, unknown)}"),
     ]
     for method, m in by.items():
         c = m.counts
+        unfinished = c["interrupted"] + c["new"]
         lines.append(
             f"  {method:<18} {c['done']:>3} done {c['interrupted']:>3} interrupted {c['new']:>3} not started"
+            + (f"   {_left(m.left_cpu_s, m.estimated, m.no_estimate)}" if unfinished else "")
         )
         lines += [f"    {p}" for p in m.progress]
     return lines

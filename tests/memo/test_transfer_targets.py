@@ -316,6 +316,37 @@ def test_status_counts_done_interrupted_and_new_per_method(tmp_path):
     assert "1 done, 1 interrupted, 2 not started" in status_lines(spec, "smoke", root)[0]
 
 
+def test_status_estimates_the_cpu_time_left_from_finished_jobs_of_the_same_stage(tmp_path):
+    from memo.experiments.status import experiment_status, status_lines
+
+    body = f"transfer_robots: [{ROBOTS / 'centipede-8.yaml'}]\n"
+    path = _spec(tmp_path, body)
+    path.write_text(path.read_text().replace("seeds: [0]", "seeds: [0, 1, 2]"))
+    spec = load_experiment(path)
+    root = tmp_path / "runs"
+
+    def finish(name: str, cpu_s: float, resumed: bool = False) -> None:
+        (root / name).mkdir(parents=True)
+        marker = {"name": name, "ok": True, "resumed": resumed, "cpu_s": cpu_s}
+        (root / name / DONE_MARKER).write_text(json.dumps(marker))
+
+    for seed in range(3):
+        finish(f"pretrain/seed{seed}/expert", 100.0)
+    finish("pretrain/seed0/memo", 30.0)
+    finish("pretrain/seed1/memo", 50.0, resumed=True)  # its marker holds only its last part
+    finish("transfer/centipede-8/memo/seed0", 3600.0)
+    _tiny_transfer(root / "transfer/centipede-8/memo/seed1", 0)  # 1,024 of 3,000 steps done
+    by = experiment_status(spec, "smoke", root)
+    # memo: seed 2's imitation (30 s, from seed 0's: seed 1 resumed), seed 1's transfer (2/3 of
+    # 3600 s: 1024 of 3000 steps done), seed 2's transfer (3600 s)
+    memo = by["memo"]
+    assert memo.estimated == 3 and memo.no_estimate == 0
+    assert memo.left_cpu_s == pytest.approx(30.0 + 3600.0 * (1 - 1024 / 3000) + 3600.0)
+    assert by["rl-mlp"].estimated == 0 and by["rl-mlp"].no_estimate == 3  # nothing to go by
+    head = status_lines(spec, "smoke", root)[0]
+    assert "~1.7 core-h left for 3 jobs, 3 without an estimate" in head
+
+
 def test_fields_the_loader_sets_are_refused_in_the_file(tmp_path):
     path = _spec(tmp_path, "transfer_tasks: [locomotion-gap]\npretraining_experiment: elsewhere\n")
     with pytest.raises(RunError, match=r"pretraining_experiment: set by the loader"):
