@@ -47,7 +47,7 @@ def _progress(name: str, step: int, total: int | None) -> str:
     return f"{name} at {step:,}" + (f" of {total:,} steps" if total else " steps")
 
 
-def stage(job: Job) -> tuple[str, str]:
+def _stage(job: Job) -> tuple[str, str]:
     """(method, "pretrain" or "transfer/<target>"): jobs that cost alike."""
     parts = job.name.split("/")
     return job.method or "expert", parts[0] if parts[0] == "pretrain" else "/".join(parts[:2])
@@ -77,7 +77,7 @@ def experiment_status(spec: ExperimentSpec, scale: str, root: Path) -> dict[str,
         if state == "done":
             cpu = _finished_cpu_s(root, job)
             if cpu is not None:
-                costs.setdefault(stage(job), []).append(cpu)
+                costs.setdefault(_stage(job), []).append(cpu)
             continue
         share = 1.0
         if state == "interrupted":
@@ -86,7 +86,7 @@ def experiment_status(spec: ExperimentSpec, scale: str, root: Path) -> dict[str,
             share = 1.0 - min(step / total, 1.0) if total else 1.0
         left.append((job, share))
     for job, share in left:
-        entry, samples = out[job.method or "expert"], costs.get(stage(job))
+        entry, samples = out[job.method or "expert"], costs.get(_stage(job))
         if samples:
             entry.left_cpu_s += share * statistics.median(samples)
             entry.estimated += 1
