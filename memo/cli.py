@@ -102,7 +102,9 @@ MINIBATCHES = typer.Option(32, min=1, help="minibatches per epoch")
 EPOCHS = typer.Option(10, min=1, help="PPO epochs per rollout")
 LR = typer.Option(3e-4, help="Adam learning rate (linearly decayed)")
 LR_HORIZON = typer.Option(
-    8_000_000, help="env steps at which the linear lr decay reaches 0 (reference: 8M); 0: the end of this run"
+    None,
+    help="env steps at which the linear lr decay reaches 0; 0: the end of this run (default: the "
+    "reference's for the task: 8M for locomotion, 0 for grasping)",
 )
 VALUE_CLIP = typer.Option(True, "--value-clip/--no-value-clip", help="clip the value loss (reference: on)")
 ADV_NORM = typer.Option(
@@ -115,8 +117,10 @@ CRITIC_INPUT = typer.Option(
     "full", help="modular: the critic reads the full observation (reference) | global"
 )
 LOCAL_FRAME = typer.Option(
-    "module",
-    help="joint local obs: world rotation + position from the module's first joint (reference) | root",
+    None,
+    help="joint local obs: module (world rotation, position from the module's first joint) | "
+    "module-relative (the rotation relative to that joint's body too) | root (default: the "
+    "reference's for the task: module for locomotion, module-relative for grasping)",
 )
 BROKEN_JOINTS = typer.Option(
     "", help="comma-separated actuated joint names whose motor has no effect (a damaged robot)"
@@ -172,7 +176,17 @@ def train(
             task,
             policy,
             out,
-            _ppo(steps, num_envs, num_steps, minibatches, epochs, lr, lr_horizon, value_clip, adv_norm),
+            _ppo(
+                steps,
+                num_envs,
+                num_steps,
+                minibatches,
+                epochs,
+                lr,
+                _task_default(task, "lr_horizon", lr_horizon),
+                value_clip,
+                adv_norm,
+            ),
             seed,
             _net(
                 hidden,
@@ -182,7 +196,9 @@ def train(
                 master_noise,
             ),
             resume,
-            env_options=_env_options(broken_joints, local_frame=local_frame),
+            env_options=_env_options(
+                broken_joints, local_frame=_task_default(task, "local_frame", local_frame)
+            ),
             show_progress=not quiet,
         )
     except RunError as err:
@@ -368,11 +384,11 @@ def pretrain(
             task,
             "mlp",
             expert_dir,
-            _ppo(steps, num_envs, num_steps, minibatches, 10, 3e-4),
+            _ppo(steps, num_envs, num_steps, minibatches, 10, 3e-4, _task_default(task, "lr_horizon", None)),
             seed,
             None,
             expert_done,
-            env_options={"local_frame": local_frame},
+            env_options={"local_frame": _task_default(task, "local_frame", local_frame)},
             show_progress=not quiet,
         )
         cfg = _imitation_cfg(task, iterations, steps_per_iter, num_envs, noise_std, ablation, val_episodes)
@@ -441,7 +457,17 @@ def transfer(
             to,
             task,
             out,
-            _ppo(steps, num_envs, num_steps, minibatches, epochs, lr, lr_horizon, value_clip, adv_norm),
+            _ppo(
+                steps,
+                num_envs,
+                num_steps,
+                minibatches,
+                epochs,
+                lr,
+                _task_default(task, "lr_horizon", lr_horizon),
+                value_clip,
+                adv_norm,
+            ),
             seed,
             cfg,
             resume,
@@ -528,7 +554,7 @@ def demo(
     from memo import demo as lib
 
     try:
-        ppo = _ppo(steps, num_envs, num_steps, minibatches, 10, 3e-4)
+        ppo = _ppo(steps, num_envs, num_steps, minibatches, 10, 3e-4, _task_default(task, "lr_horizon", None))
         result = lib.run_demo(from_run, to, out, ppo, task, seed, resume, show_progress=not quiet)
     except RunError as err:
         _fail(err)

@@ -72,11 +72,26 @@ def make_env(robot, task: str, num_envs: int, seed: int, options: dict | None = 
         raise RunError(f"cannot make env {task!r} for {robot.name}: {err}") from None
 
 
-# Per task kind, the reference code's sizes where they differ (grasping: D = 64, imitation lr
-# 7e-3, batch 512; locomotion: D = 128, 2e-3, 1024).
+# Per task kind, the reference code's settings where they differ. Grasping (rl_DiffHand): D =
+# 64, imitation lr 7e-3, batch 512; each joint's rotation relative to its module's first body
+# (the "AllRel" envs); its command lines pass the run's own length as --num-env-steps, so the lr
+# decays to 0 within each run (lr_horizon 0). Locomotion (rl_RoboGrammar): D = 128, 2e-3, 1024;
+# world rotations; the lr decays over the default 8M-step horizon, whatever the run's length.
 TASK_DEFAULTS = {
-    "locomotion": {"master_dim": 128, "imitation_lr": 2e-3, "imitation_batch": 1024},
-    "grasp": {"master_dim": 64, "imitation_lr": 7e-3, "imitation_batch": 512},
+    "locomotion": {
+        "master_dim": 128,
+        "imitation_lr": 2e-3,
+        "imitation_batch": 1024,
+        "local_frame": "module",
+        "lr_horizon": 8_000_000,
+    },
+    "grasp": {
+        "master_dim": 64,
+        "imitation_lr": 7e-3,
+        "imitation_batch": 512,
+        "local_frame": "module-relative",
+        "lr_horizon": 0,
+    },
 }
 
 

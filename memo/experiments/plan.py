@@ -78,6 +78,13 @@ def _ppo_args(
     return args
 
 
+def local_frame(settings: dict, task: str) -> str:
+    """The variant's joint local frame: its own, else the reference's for the task's kind."""
+    from memo.envs import task_defaults
+
+    return settings["local_frame"] or task_defaults(task)["local_frame"]
+
+
 def _policy_args(settings: dict) -> list[str]:
     return ["--master-input", settings["master_input"], "--critic-input", settings["critic_input"]]
 
@@ -130,7 +137,7 @@ class _Planner:
         """method -> the job name of the run its transfers load (memo variants, rl-modular...)."""
         spec, b = self.spec, self.budget
         train_robot = str(spec.robot_path(spec.train_robot))
-        common = ["--task", spec.task, "--seed", str(seed), "--local-frame", settings["local_frame"]]
+        common = ["--task", spec.task, "--seed", str(seed), "--local-frame", local_frame(settings, spec.task)]
         source_of: dict[str, str] = {}
         expert = None
         if any(m in IMITATION_ABLATION for m in spec.methods):
@@ -194,7 +201,7 @@ class _Planner:
                         "mlp",
                         *common,
                         "--local-frame",
-                        settings["local_frame"],
+                        local_frame(settings, target.task),
                     ]
                     after: tuple[str, ...] = ()
                 else:

@@ -76,7 +76,9 @@ class Settings(_Strict):
     preset: Literal["reference", "old"] = "reference"
     master_input: Literal["full", "global"] | None = None  # what the modular master reads
     critic_input: Literal["full", "global"] | None = None  # what the modular critic reads
-    local_frame: Literal["module", "root"] | None = None  # joint local obs frame
+    # joint local obs frame; the reference's (its value None) is the task's: module-relative for
+    # grasping, module for locomotion (memo.envs.TASK_DEFAULTS)
+    local_frame: Literal["module", "module-relative", "root"] | None = None
     transfer_log_std: Literal["learned", "fixed"] | None = None
     transfer_normalizer: Literal["fresh", "pooled"] | None = None
     # PPO of the transfer stage (transfers, RL (MLP) on the new robot) and of the pretraining
@@ -101,7 +103,7 @@ class Settings(_Strict):
 REFERENCE_SETTINGS = {
     "master_input": "full",
     "critic_input": "full",
-    "local_frame": "module",
+    "local_frame": None,  # the task's (plan.local_frame)
     "transfer_log_std": "learned",
     "transfer_normalizer": "fresh",
     "ppo": "reference",

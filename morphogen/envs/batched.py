@@ -11,9 +11,11 @@ its own `np.random.default_rng(seed + i)`, so it replays exactly like a single e
 Observation: `[global part | joint 0 local part | ...]`, joints in partition order, described by
 `observation_structure`. Local part per joint (14): angle, velocity, then the pose of the body
 the joint moves in the frame `EnvOptions.local_frame` names:
-- "module" (default; the MeMo reference code's): the body's world rotation (9, row-major, MuJoCo's
-  xmat) and p_first - p_body in the world frame (3), p_first = the body of the first joint of the
-  joint's module (so every module's first joint reads 0 there);
+- "module" (default; the MeMo reference code's for locomotion): the body's world rotation (9,
+  row-major, MuJoCo's xmat) and p_first - p_body in the world frame (3), p_first = the body of
+  the first joint of the joint's module (so every module's first joint reads 0 there);
+- "module-relative" (the reference's for grasping): the body's rotation relative to the body of
+  its module's first joint (R_first^T R_body, 9), the same position (3);
 - "root": rotation relative to the root (9, row-major) and position relative to the root in the
   root frame (3).
 Actions: [N, n_actuators] in [-1, 1] (clipped), partition order. How they set the controls:
@@ -36,7 +38,13 @@ import numpy as np
 
 from morphogen.build.assemble import BuiltRobot
 from morphogen.envs import kernels
-from morphogen.envs.options import EnvOptions, apply_to_model, broken_actuators, position_servos
+from morphogen.envs.options import (
+    LOCAL_FRAMES,
+    EnvOptions,
+    apply_to_model,
+    broken_actuators,
+    position_servos,
+)
 from morphogen.envs.structure import ObservationStructure
 from morphogen.tasks import Grasp, Locomotion, get_task
 
@@ -93,7 +101,7 @@ class BatchedEnv:
         task_cls.check_robot(robot)
         self.model = task_cls.scene_spec(task, robot).compile()
         self.idx = robot.partition.indices(self.model)
-        self._root_frame = options.local_frame == "root"
+        self._frame = LOCAL_FRAMES.index(options.local_frame)  # kernels.FRAME_*
         self._broken = broken_actuators(options, robot.partition.joints)
         # Locomotion tasks have no action_mode: they keep the absolute mapping.
         self._relative = getattr(task, "action_mode", "absolute") == "relative"
@@ -282,7 +290,7 @@ class BatchedEnv:
             self.task.global_obs(sim, self._global_out)
         kernels.joint_observations(
             sim.qpos, sim.qvel, sim.xpos, sim.xmat, idx.root_body, idx.joint_body, idx.module_first_body,
-            idx.joint_qpos, idx.joint_dof, self._root_frame, self.options.drop_joint_velocities,
+            idx.joint_qpos, idx.joint_dof, self._frame, self.options.drop_joint_velocities,
             self._local_out,
         )  # fmt: skip
         if self.options.obs_noise_std > 0:

@@ -49,20 +49,27 @@ def set_relative_controls(action, qpos, ctrl, actuator, joint_qpos, ctrl_lo, ctr
                 ctrl[i, actuator[k]] = min(max(target, ctrl_lo[k]), ctrl_hi[k])
 
 
+# joint_observations' frames (EnvOptions.local_frame, by position in options.LOCAL_FRAMES)
+FRAME_MODULE, FRAME_MODULE_RELATIVE, FRAME_ROOT = 0, 1, 2
+
+
 @njit(cache=True, nogil=True)
 def joint_observations(
-    qpos, qvel, xpos, xmat, root, joint_body, module_first_body, joint_qpos, joint_dof, root_frame,
+    qpos, qvel, xpos, xmat, root, joint_body, module_first_body, joint_qpos, joint_dof, frame,
     drop_velocity, out,
 ):  # fmt: skip
     """Each joint's 14-dim local part, into out [N, n_joints, 14], for the body b the joint moves:
 
-    angle, velocity (0 when drop_velocity), then its pose, in one of two frames:
+    angle, velocity (0 when drop_velocity), then its pose, in one of three frames (`frame`):
 
-    - module (root_frame False; the MeMo reference code's, get_full_robot_state_modules):
+    - FRAME_MODULE (the MeMo reference code's for locomotion, get_full_robot_state_modules):
       R_b (9, row-major: xmat as is, world frame) and p_f - p_b (3, world frame), f =
       module_first_body[j], the body of the first joint of joint j's module (so a module's
       first joint has position 0; the reference's sign).
-    - root (root_frame True): R_root^T R_b (9, row-major) and R_root^T (p_b - p_root) (3).
+    - FRAME_MODULE_RELATIVE (the reference's grasping envs, "AllRel"): R_f^T R_b (9, row-major:
+      the body's rotation in the frame of its module's first body, so a module reads the same
+      wherever and however it is mounted) and p_f - p_b (3, world frame) as above.
+    - FRAME_ROOT: R_root^T R_b (9, row-major) and R_root^T (p_b - p_root) (3).
       module_first_body is not read.
     """
     n, joints = out.shape[0], out.shape[1]
@@ -72,13 +79,18 @@ def joint_observations(
             o = out[i, j]
             o[0] = qpos[i, joint_qpos[j]]
             o[1] = 0.0 if drop_velocity else qvel[i, joint_dof[j]]
-            if root_frame:
-                for r in range(3):
+            if frame == FRAME_MODULE:
+                for k in range(9):
+                    o[2 + k] = xmat[i, b, k]
+            else:
+                a = root if frame == FRAME_ROOT else module_first_body[j]
+                for r in range(3):  # (R_a^T R_b)[r, c] = sum_k R_a[k, r] R_b[k, c]
                     for c in range(3):
                         s = 0.0
                         for k in range(3):
-                            s += xmat[i, root, 3 * k + r] * xmat[i, b, 3 * k + c]
+                            s += xmat[i, a, 3 * k + r] * xmat[i, b, 3 * k + c]
                         o[2 + 3 * r + c] = s
+            if frame == FRAME_ROOT:
                 for r in range(3):
                     s = 0.0
                     for k in range(3):
@@ -86,8 +98,6 @@ def joint_observations(
                     o[11 + r] = s
             else:
                 f = module_first_body[j]
-                for k in range(9):
-                    o[2 + k] = xmat[i, b, k]
                 for k in range(3):
                     o[11 + k] = xpos[i, f, k] - xpos[i, b, k]
 

@@ -10,8 +10,8 @@ from dataclasses import dataclass, fields
 import mujoco
 import numpy as np
 
-# The frames EnvOptions.local_frame may name; the first is the default.
-LOCAL_FRAMES = ("module", "root")
+# The frames EnvOptions.local_frame may name (in kernels.FRAME_*'s order); the first is the default.
+LOCAL_FRAMES = ("module", "module-relative", "root")
 
 
 @dataclass(frozen=True)
@@ -24,8 +24,10 @@ class EnvOptions:
                             grasp task's relative action mode, the fraction of the relative step.
     broken_joints:          joint names whose actuator has no effect (gear and ctrl zeroed).
     local_frame:            frame of each joint's local body pose (see LOCAL_FRAMES):
-                            "module" (the MeMo reference code's): the body's world rotation and
-                            its position relative to its module's first joint's body, world frame;
+                            "module" (the MeMo reference code's for locomotion): the body's world
+                            rotation and its position relative to its module's first joint's
+                            body, world frame; "module-relative" (the reference's for grasping):
+                            the rotation relative to that body too, the same position;
                             "root" (this project's earlier one): both relative to the root body,
                             in the root frame.
     """
@@ -46,8 +48,10 @@ class EnvOptions:
             raise ValueError(f"actuator_strength must be >= 0, got {self.actuator_strength}")
         if self.local_frame not in LOCAL_FRAMES:
             raise ValueError(
-                f"local_frame must be one of {list(LOCAL_FRAMES)} ('module': the MeMo reference's "
-                f"module-relative pose, 'root': relative to the root body), got {self.local_frame!r}"
+                f"local_frame must be one of {list(LOCAL_FRAMES)} ('module': the MeMo reference's for "
+                f"locomotion, position relative to the module's first body, world rotation; "
+                f"'module-relative': the reference's for grasping, rotation relative to that body "
+                f"too; 'root': relative to the root body), got {self.local_frame!r}"
             )
         object.__setattr__(self, "broken_joints", tuple(self.broken_joints))
 

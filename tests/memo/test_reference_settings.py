@@ -208,3 +208,37 @@ def test_the_structure_gives_every_index_the_policy_uses():
             for k, j in enumerate(group.joint_ids[m]):
                 jslice = s.joint_slice(int(j))
                 np.testing.assert_array_equal(group.local_columns[m, k], np.arange(jslice.start, jslice.stop))
+
+
+def test_grasping_runs_take_the_reference_grasping_frame_and_lr_decay(tmp_path):
+    """The reference's grasping envs read each joint's rotation relative to its module's first
+    body, and its claw commands decay the lr to 0 within each run; locomotion keeps the world
+    rotation and the 8M-step horizon. `memo train` records the task's values when none is given."""
+    import yaml
+    from typer.testing import CliRunner
+
+    from memo.cli import app
+
+    tiny = ["--steps", "64", "--num-envs", "2", "--num-steps", "32", "--minibatches", "2", "--quiet"]
+    for robot, task, frame, horizon in [
+        ("claw-4", "grasp-cube", "module-relative", None),
+        ("centipede-6", "locomotion-frozen", "module", 8_000_000),
+    ]:
+        out = tmp_path / robot
+        args = ["train", ROOT / f"robots/{robot}.yaml", "--task", task, "--out", out, *tiny]
+        r = CliRunner().invoke(app, [str(a) for a in args])
+        assert r.exit_code == 0, r.output
+        config = yaml.safe_load((out / "config.yaml").read_text())
+        assert config["env_options"]["local_frame"] == frame
+        assert config["ppo"]["lr_horizon_steps"] == horizon
+
+
+def test_the_claw_experiments_plan_the_grasping_frame(tmp_path):
+    from memo.experiments.plan import plan
+    from memo.experiments.spec import load_experiment
+
+    for name, frame in [("claw-4-to-5", "module-relative"), ("centipede-6-to-12", "module")]:
+        jobs = plan(load_experiment(ROOT / f"experiments/{name}.yaml"), "cpu", tmp_path / name)
+        trained = [j for j in jobs if j.args[0] == "train"]  # experts, RL (Modular), RL (MLP)
+        assert trained and all(j.args[j.args.index("--local-frame") + 1] == frame for j in trained)
+        assert not any("--lr-horizon" in j.args for j in jobs)  # the task's reference decay

@@ -64,10 +64,25 @@ def _expected_local_module(env, d: mujoco.MjData) -> np.ndarray:
     return np.array(rows)
 
 
-EXPECTED_LOCAL = {"module": _expected_local_module, "root": _expected_local_root}
+def _expected_local_module_relative(env, d: mujoco.MjData) -> np.ndarray:
+    """local_frame="module-relative" (the reference's grasping envs): R_first^T R_body, and
+    p_first - p_body (world) as in the module frame."""
+    rows = _expected_local_module(env, d)
+    for j, (name, first) in enumerate(zip(env.robot.partition.joints, _first_bodies(env), strict=True)):
+        body = env.model.joint(name).bodyid[0]
+        rows[j, 2:11] = (d.xmat[first].reshape(3, 3).T @ d.xmat[body].reshape(3, 3)).ravel()
+    return rows
 
 
-@pytest.mark.parametrize("frame", ["module", "root"])
+EXPECTED_LOCAL = {
+    "module": _expected_local_module,
+    "module-relative": _expected_local_module_relative,
+    "root": _expected_local_root,
+}
+FRAMES = list(EXPECTED_LOCAL)
+
+
+@pytest.mark.parametrize("frame", FRAMES)
 @pytest.mark.parametrize(
     ("robot", "task"), [("centipede-6", "locomotion-frozen"), ("hybrid-6", "locomotion-gap")]
 )
@@ -98,7 +113,7 @@ def test_locomotion_observation_and_reward(robot, task, frame):
         np.testing.assert_allclose(d.ctrl[env.idx.actuator], (lo + hi) / 2 + (hi - lo) / 2 * action[i])
 
 
-@pytest.mark.parametrize("frame", ["module", "root"])
+@pytest.mark.parametrize("frame", FRAMES)
 def test_grasp_observation_and_reward(frame):
     env, _, after, action, obs, info = _stepped("claw-4", "grasp-cube", local_frame=frame)
     st, c, task = env.observation_structure, env.config, env.task
@@ -164,6 +179,31 @@ def test_module_frame_is_the_same_for_modules_in_the_same_pose():
     for other in local["module"][1:]:
         np.testing.assert_allclose(other, local["module"][0], atol=1e-6)
     assert not np.allclose(local["root"][1], local["root"][0], atol=1e-3)
+
+
+def _finger_rotations(robot: str, frame: str) -> list[np.ndarray]:
+    """At home (every joint at 0), each finger module's rotation entries, [joints, 9]."""
+    task = GraspTask(name="still", reset_noise=0.0)
+    env = make_env(built(robot), task, num_envs=1, seed=0, local_frame=frame)
+    env.reset()
+    parts = env._observe()[0, env.observation_structure.local_index]
+    fingers = [m for m in env.robot.partition.modules if m.kind == "finger"]
+    slices = {s.name: s for s in env.observation_structure.modules}
+    return [parts[list(slices[m.name].joint_ids), 2:11] for m in fingers]
+
+
+def test_module_relative_frame_reads_a_finger_the_same_wherever_it_is_mounted():
+    """The claws' fingers sit around the palm at different angles (90 degrees apart on claw-4,
+    72 on claw-5). In the module-relative frame every finger at home reads the same rotations
+    on both claws (the first joint's own body: the identity), so modules imitated on claw-4 see
+    on claw-5 what they learned on; in the world frame (module) they differ by the mounting."""
+    relative = _finger_rotations("claw-4", "module-relative") + _finger_rotations("claw-5", "module-relative")
+    assert len(relative) == 9
+    np.testing.assert_allclose(relative[0][0], np.eye(3).ravel(), atol=1e-9)
+    for other in relative[1:]:
+        np.testing.assert_allclose(other, relative[0], atol=1e-9)
+    world = _finger_rotations("claw-5", "module")
+    assert not np.allclose(world[1], world[0], atol=1e-3)
 
 
 def test_non_finite_state_zeroes_reward_and_terminates():
