@@ -1,7 +1,7 @@
 <mujoco model="claw-4">
   <compiler angle="radian"/>
 
-  <option timestep="0.005" integrator="implicitfast"/>
+  <option timestep="0.005" integrator="implicitfast" jacobian="dense"/>
 
   <size nkey="1"/>
 
@@ -66,15 +66,15 @@
   </worldbody>
 
   <actuator>
-    <general name="arm/lift" class="arm" joint="arm/lift" gear="40"/>
-    <general name="finger0/base" class="finger" joint="finger0/base" gear="3"/>
-    <general name="finger0/tip" class="finger" joint="finger0/tip" gear="2"/>
-    <general name="finger1/base" class="finger" joint="finger1/base" gear="3"/>
-    <general name="finger1/tip" class="finger" joint="finger1/tip" gear="2"/>
-    <general name="finger2/base" class="finger" joint="finger2/base" gear="3"/>
-    <general name="finger2/tip" class="finger" joint="finger2/tip" gear="2"/>
-    <general name="finger3/base" class="finger" joint="finger3/base" gear="3"/>
-    <general name="finger3/tip" class="finger" joint="finger3/tip" gear="2"/>
+    <general name="arm/lift" class="arm" joint="arm/lift" ctrlrange="-0.25 0.1" input="pos" biastype="affine" gainprm="330" biasprm="0 -330 -21.4779"/>
+    <general name="finger0/base" class="finger" joint="finger0/base" ctrlrange="-0.523599 1.0472" input="pos" biastype="affine" gainprm="25" biasprm="0 -25 -1.00672"/>
+    <general name="finger0/tip" class="finger" joint="finger0/tip" ctrlrange="-0.174533 1.39626" input="pos" biastype="affine" gainprm="17" biasprm="0 -17 -0.825271"/>
+    <general name="finger1/base" class="finger" joint="finger1/base" ctrlrange="-0.523599 1.0472" input="pos" biastype="affine" gainprm="25" biasprm="0 -25 -1.00672"/>
+    <general name="finger1/tip" class="finger" joint="finger1/tip" ctrlrange="-0.174533 1.39626" input="pos" biastype="affine" gainprm="17" biasprm="0 -17 -0.825271"/>
+    <general name="finger2/base" class="finger" joint="finger2/base" ctrlrange="-0.523599 1.0472" input="pos" biastype="affine" gainprm="25" biasprm="0 -25 -1.00672"/>
+    <general name="finger2/tip" class="finger" joint="finger2/tip" ctrlrange="-0.174533 1.39626" input="pos" biastype="affine" gainprm="17" biasprm="0 -17 -0.825271"/>
+    <general name="finger3/base" class="finger" joint="finger3/base" ctrlrange="-0.523599 1.0472" input="pos" biastype="affine" gainprm="25" biasprm="0 -25 -1.00672"/>
+    <general name="finger3/tip" class="finger" joint="finger3/tip" ctrlrange="-0.174533 1.39626" input="pos" biastype="affine" gainprm="17" biasprm="0 -17 -0.825271"/>
   </actuator>
 
   <keyframe>
