@@ -101,9 +101,11 @@ def _imitation_args(settings: dict) -> list[str]:
 
 
 def _transfer_args(settings: dict) -> list[str]:
+    init = settings["transfer_log_std_init"]
     return [
         "--log-std-mode",
         settings["transfer_log_std"],
+        *([] if init is None else ["--log-std", str(init)]),
         "--normalizer",
         settings["transfer_normalizer"],
         *_policy_args(settings),

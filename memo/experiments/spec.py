@@ -80,6 +80,8 @@ class Settings(_Strict):
     # grasping, module for locomotion (memo.envs.TASK_DEFAULTS)
     local_frame: Literal["module", "module-relative", "root"] | None = None
     transfer_log_std: Literal["learned", "fixed"] | None = None
+    # the transfer's initial action log-std; the reference's (None) is the CLI's -1.0
+    transfer_log_std_init: float | None = None
     transfer_normalizer: Literal["fresh", "pooled"] | None = None
     # PPO of the transfer stage (transfers, RL (MLP) on the new robot) and of the pretraining
     # (expert, RL (Modular)): "reference" = lr decayed over 8M steps, value clipping, advantages
@@ -105,6 +107,7 @@ REFERENCE_SETTINGS = {
     "critic_input": "full",
     "local_frame": None,  # the task's (plan.local_frame)
     "transfer_log_std": "learned",
+    "transfer_log_std_init": None,
     "transfer_normalizer": "fresh",
     "ppo": "reference",
     "pretrain_ppo": "reference",
@@ -287,9 +290,26 @@ PRETRAIN_BUDGET = (
 )
 
 
+# Settings that only the transfer stage reads: two specs that differ in them alone pretrain alike.
+TRANSFER_ONLY_SETTINGS = (
+    "transfer_log_std",
+    "transfer_log_std_init",
+    "transfer_normalizer",
+    "ppo",
+    "minibatches",
+    "transfer_rollout_steps",
+)
+
+
+def pretraining_settings(settings: Settings) -> dict:
+    """The resolved settings that the pretraining jobs read."""
+    return {k: v for k, v in settings.resolved().items() if k not in TRANSFER_ONLY_SETTINGS}
+
+
 def _pretraining_source(spec: ExperimentSpec, path: Path) -> ExperimentSpec:
     """The experiment whose pretraining `spec` reuses, checked to pretrain exactly as `spec`
-    would: same train robot, task and settings, and at every scale of `spec` the same budgets."""
+    would: same train robot, task and pretraining settings (the transfer stage's may differ),
+    and at every scale of `spec` the same budgets."""
     where = spec.robot_path(spec.pretraining_from)
     other = load_experiment(where)
     field = f"{path}: pretraining_from"
@@ -302,7 +322,7 @@ def _pretraining_source(spec: ExperimentSpec, path: Path) -> ExperimentSpec:
         for name, mine, theirs in [
             ("train_robot", spec.robot_path(spec.train_robot), other.robot_path(other.train_robot)),
             ("task", spec.task, other.task),
-            ("settings", spec.settings.resolved(), other.settings.resolved()),
+            ("settings", pretraining_settings(spec.settings), pretraining_settings(other.settings)),
         ]
         if mine != theirs
     ]

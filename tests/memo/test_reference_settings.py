@@ -242,3 +242,23 @@ def test_the_claw_experiments_plan_the_grasping_frame(tmp_path):
         trained = [j for j in jobs if j.args[0] == "train"]  # experts, RL (Modular), RL (MLP)
         assert trained and all(j.args[j.args.index("--local-frame") + 1] == frame for j in trained)
         assert not any("--lr-horizon" in j.args for j in jobs)  # the task's reference decay
+
+
+def test_a_spec_that_changes_only_the_transfer_shares_its_pretraining(tmp_path):
+    """claw-4-to-5-log-std-0 reuses claw-4-to-5's experts and imitations (its settings differ in
+    the transfer's initial log-std only) and passes that log-std to its transfers alone."""
+    from memo.experiments.plan import plan
+    from memo.experiments.spec import load_experiment
+
+    runs = tmp_path / "runs"
+    spec = load_experiment(ROOT / "experiments/claw-4-to-5-log-std-0.yaml")
+    jobs = plan(spec, "cpu", runs / spec.name / "cpu")
+    home = str(runs / "claw-4-to-5" / "cpu")
+    assert all(j.home == home for j in jobs if j.name.startswith("pretrain/"))
+    transfers = [j for j in jobs if j.args[0] == "transfer"]
+    assert transfers and all(j.args[j.args.index("--log-std") + 1] == "0.0" for j in transfers)
+    assert not any("--log-std" in j.args for j in jobs if j.args[0] != "transfer")
+    reference = plan(
+        load_experiment(ROOT / "experiments/claw-4-to-5.yaml"), "cpu", runs / "claw-4-to-5" / "cpu"
+    )
+    assert not any("--log-std" in j.args for j in reference)  # the CLI's -1.0
