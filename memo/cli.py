@@ -22,18 +22,21 @@ def _fail(err: Exception) -> None:
 
 
 def _ppo(
+    task,
     steps,
     num_envs,
     num_steps,
     minibatches,
     epochs,
     lr,
-    lr_horizon=8_000_000,
+    lr_horizon=None,
     value_clip=True,
     adv_norm="batch",
 ):
+    """The PPO config of a run on `task`; lr_horizon None: the reference's for the task."""
     from memo.ppo import PPOConfig
 
+    lr_horizon = _task_default(task, "lr_horizon", lr_horizon)
     try:
         return PPOConfig(
             total_steps=steps,
@@ -176,17 +179,7 @@ def train(
             task,
             policy,
             out,
-            _ppo(
-                steps,
-                num_envs,
-                num_steps,
-                minibatches,
-                epochs,
-                lr,
-                _task_default(task, "lr_horizon", lr_horizon),
-                value_clip,
-                adv_norm,
-            ),
+            _ppo(task, steps, num_envs, num_steps, minibatches, epochs, lr, lr_horizon, value_clip, adv_norm),
             seed,
             _net(
                 hidden,
@@ -384,7 +377,7 @@ def pretrain(
             task,
             "mlp",
             expert_dir,
-            _ppo(steps, num_envs, num_steps, minibatches, 10, 3e-4, _task_default(task, "lr_horizon", None)),
+            _ppo(task, steps, num_envs, num_steps, minibatches, 10, 3e-4),
             seed,
             None,
             expert_done,
@@ -457,17 +450,7 @@ def transfer(
             to,
             task,
             out,
-            _ppo(
-                steps,
-                num_envs,
-                num_steps,
-                minibatches,
-                epochs,
-                lr,
-                _task_default(task, "lr_horizon", lr_horizon),
-                value_clip,
-                adv_norm,
-            ),
+            _ppo(task, steps, num_envs, num_steps, minibatches, epochs, lr, lr_horizon, value_clip, adv_norm),
             seed,
             cfg,
             resume,
@@ -554,7 +537,7 @@ def demo(
     from memo import demo as lib
 
     try:
-        ppo = _ppo(steps, num_envs, num_steps, minibatches, 10, 3e-4, _task_default(task, "lr_horizon", None))
+        ppo = _ppo(task, steps, num_envs, num_steps, minibatches, 10, 3e-4)
         result = lib.run_demo(from_run, to, out, ppo, task, seed, resume, show_progress=not quiet)
     except RunError as err:
         _fail(err)
