@@ -306,6 +306,9 @@ def imitate(
     critic_input: str = CRITIC_INPUT,
     stochastic_rollouts: bool = STOCHASTIC,
     clip_labels: bool = CLIP_LABELS,
+    keep_dagger_data: bool = typer.Option(
+        False, help="keep RUN/dagger/ (the aggregated dataset, needed only to resume) once finished"
+    ),
     seed: int = SEED,
     resume: bool = RESUME,
     quiet: bool = QUIET,
@@ -336,7 +339,9 @@ def imitate(
             clip_labels,
             penalty_coef,
         )
-        run = lib.imitate(expert, out, cfg, seed, resume, show_progress=not quiet)
+        run = lib.imitate(
+            expert, out, cfg, seed, resume, show_progress=not quiet, keep_dagger_data=keep_dagger_data
+        )
     except RunError as err:
         _fail(err)
     console.print(f"run in {run.path} (best model: checkpoints/best.pt)")

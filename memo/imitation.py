@@ -13,6 +13,7 @@ d(actions)/d(master output), estimated by a random projection).
 from __future__ import annotations
 
 import math
+import shutil
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import asdict, dataclass, field
@@ -438,6 +439,8 @@ class Dagger:
         self.env_obs = ck["env_obs"].copy()
         restore_global_rng_states(ck["global_rng"])
         self.data = Aggregate(self.data.capacity, self.env.obs_dim, self.env.act_dim)
+        if self.iteration >= self.cfg.iterations:
+            return  # a finished run: nothing left to aggregate into (its data may be deleted)
         for x, y in _load_chunks(self.data_dir, self.iteration):
             self.data.append(x, y)
 
@@ -506,8 +509,17 @@ def imitation_run_config(expert_dir, teacher, robot, cfg: ImitationConfig, seed:
 
 
 def imitate(
-    expert_dir, out, cfg: ImitationConfig, seed: int = 0, resume: bool = False, show_progress: bool = True
+    expert_dir,
+    out,
+    cfg: ImitationConfig,
+    seed: int = 0,
+    resume: bool = False,
+    show_progress: bool = True,
+    keep_dagger_data: bool = False,
 ) -> RunDir:
+    """DAgger into a modular student at `out`. The aggregated dataset (RUN/dagger/) exists for
+    --resume only and is deleted once the last iteration's checkpoint is written (75 MB per claw
+    imitation), unless `keep_dagger_data`."""
     teacher = load_run_policy(expert_dir)
     robot = load_robot(teacher.config["robot"])
     check_robot(robot, teacher.checkpoint["robot"]["partition"], str(teacher.path))
@@ -545,6 +557,8 @@ def imitate(
                 bar.update(dagger.iteration, row)
     finally:
         metrics.close()
+    if not keep_dagger_data:
+        shutil.rmtree(run.path / "dagger", ignore_errors=True)
     return run
 
 

@@ -176,3 +176,21 @@ def test_transfer_resume_after_sigkill_equals_uninterrupted(tmp_path, modular_ru
     cmd = ["transfer", "--from", modular_run, "--to", "robots/centipede-6.yaml", "--steps", 64 * 6, *TINY]
     start = _sigkill_resume_and_compare(tmp_path, cmd, _checkpointed)
     assert 1 <= start["update_idx"] < 6
+
+
+def test_a_finished_imitation_drops_its_dagger_data_and_its_resume_changes_nothing(tmp_path, modular_run):
+    """RUN/dagger/ exists for --resume only: gone once the last checkpoint is written (kept with
+    --keep-dagger-data), and resuming the finished run neither needs it nor changes the run."""
+    cmd = ["imitate", "--expert", modular_run, "--iterations", 2, "--steps-per-iter", 16]
+    cmd += ["--num-envs", 2, "--val-episodes", 2, "--batch-size", 32, "--quiet"]
+    dropped, kept = tmp_path / "dropped", tmp_path / "kept"
+    assert run(*cmd, "--out", dropped).exit_code == 0
+    assert not (dropped / "dagger").exists()
+    rows, weights = _rows(dropped), _weights(dropped)
+    r = run(*cmd, "--out", dropped, "--resume")
+    assert r.exit_code == 0, r.output
+    assert _rows(dropped) == rows
+    assert all(torch.equal(weights[k], v) for k, v in _weights(dropped).items())
+    assert run(*cmd, "--keep-dagger-data", "--out", kept).exit_code == 0
+    assert sorted(p.name for p in (kept / "dagger").iterdir()) == ["iter_0000.pt", "iter_0001.pt"]
+    assert _rows(kept) == rows
