@@ -1,12 +1,18 @@
 stage: imitate
-expert: /work/main/runs/experiments/hybrid-6-to-10/cpu/pretrain/expert
-robot: /work/exp-run/robots/hybrid-6.yaml
+expert: /work/memo-runs/hybrid-6-to-10/cpu/pretrain/seed0/expert
+robot: /work/wt-matrix/robots/hybrid-6.yaml
 robot_name: hybrid-6
 family: hybrid
 task: locomotion-frozen
 policy: modular
 seed: 0
-env_options: {}
+env_options:
+  obs_noise_std: 0.0
+  drop_joint_velocities: false
+  actuator_strength: 1.0
+  ctrl_limit: 1.0
+  broken_joints: []
+  local_frame: module
 imitation:
   iterations: 30
   num_envs: 8
@@ -16,8 +22,11 @@ imitation:
   noise_std: 1.0
   penalty: none
   penalty_coef: 0.001
+  jacobian_coef: 1.0
+  penalty_form: reference
   val_episodes: 50
-  stochastic_rollouts: true
+  stochastic_rollouts: false
+  clip_labels: false
   net:
     hidden:
     - 64
@@ -27,3 +36,6 @@ imitation:
     - 32
     - 32
     log_std_init: 0.0
+    master_input: full
+    critic_input: full
+    master_noise: 0.0

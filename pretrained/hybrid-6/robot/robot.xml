@@ -1,7 +1,7 @@
 <mujoco model="hybrid-6">
   <compiler angle="radian"/>
 
-  <option timestep="0.005" integrator="implicitfast"/>
+  <option timestep="0.005" integrator="implicitfast" jacobian="sparse"/>
 
   <size nkey="1"/>
 

@@ -1,8 +1,7 @@
+# Resolved spec of hybrid-6, written by morphogen; loads without its extends chain.
 name: hybrid-6
 description: ''
-physics:
-  timestep: 0.005
-  friction: 1.0
+physics: {timestep: 0.005, friction: 1.0, jacobian: auto}
 kind: hybrid
 worm_segments: 3
 legged_segments: 3
@@ -10,13 +9,8 @@ worm_segment:
   joints:
   - name: yaw
     kind: hinge
-    axis:
-    - 0.0
-    - 0.0
-    - 1.0
-    range:
-    - -30.0
-    - 30.0
+    axis: [0.0, 0.0, 1.0]
+    range: [-30.0, 30.0]
     actuator: motor
     gear: 15.0
     kp: 20.0
@@ -24,13 +18,8 @@ worm_segment:
     armature: 0.01
   - name: pitch
     kind: hinge
-    axis:
-    - 0.0
-    - 1.0
-    - 0.0
-    range:
-    - -20.0
-    - 20.0
+    axis: [0.0, 1.0, 0.0]
+    range: [-20.0, 20.0]
     actuator: motor
     gear: 15.0
     kp: 20.0
@@ -47,13 +36,8 @@ segment:
   joints:
   - name: yaw
     kind: hinge
-    axis:
-    - 0.0
-    - 0.0
-    - 1.0
-    range:
-    - -30.0
-    - 30.0
+    axis: [0.0, 0.0, 1.0]
+    range: [-30.0, 30.0]
     actuator: motor
     gear: 15.0
     kp: 20.0
@@ -61,13 +45,8 @@ segment:
     armature: 0.01
   - name: pitch
     kind: hinge
-    axis:
-    - 0.0
-    - 1.0
-    - 0.0
-    range:
-    - -20.0
-    - 20.0
+    axis: [0.0, 1.0, 0.0]
+    range: [-20.0, 20.0]
     actuator: motor
     gear: 15.0
     kp: 20.0
@@ -89,13 +68,8 @@ leg:
     joints:
     - name: hip_yaw
       kind: hinge
-      axis:
-      - 0.0
-      - 0.0
-      - 1.0
-      range:
-      - -35.0
-      - 35.0
+      axis: [0.0, 0.0, 1.0]
+      range: [-35.0, 35.0]
       actuator: motor
       gear: 12.0
       kp: 20.0
@@ -103,13 +77,8 @@ leg:
       armature: 0.01
     - name: hip_pitch
       kind: hinge
-      axis:
-      - 1.0
-      - 0.0
-      - 0.0
-      range:
-      - -30.0
-      - 40.0
+      axis: [1.0, 0.0, 0.0]
+      range: [-30.0, 40.0]
       actuator: motor
       gear: 12.0
       kp: 20.0
@@ -122,13 +91,8 @@ leg:
     joints:
     - name: knee
       kind: hinge
-      axis:
-      - 1.0
-      - 0.0
-      - 0.0
-      range:
-      - -40.0
-      - 40.0
+      axis: [1.0, 0.0, 0.0]
+      range: [-40.0, 40.0]
       actuator: motor
       gear: 10.0
       kp: 20.0
@@ -137,7 +101,4 @@ leg:
   density: 1000.0
   kind: leg
   type: leg
-head:
-  kind: head
-  radius: 0.06
-  density: 400.0
+head: {kind: head, radius: 0.06, density: 400.0}
