@@ -338,7 +338,8 @@ def markdown_table(
         f"Best baseline: **{best or 'none run'}**"
         + (f" (final return {next(r.final for r in rows if r.method == best):.2f})" if best else ""),
         "",
-        f"Final return: mean of the last {FINAL_WINDOW} rollouts per seed, then mean +- std over {over}. "
+        f"Final return: mean of the last {FINAL_WINDOW} rollouts per seed, then mean +- std over {over} "
+        "(the std of the seeds' finals, population form: divided by n, not n - 1). "
         f"Steps to reach: the first step at which the method's mean curve, smoothed per seed with a "
         f"trailing moving average over {FINAL_WINDOW} rollouts, reaches the best baseline's final return.",
         "",

@@ -102,7 +102,7 @@ def test_ratio_definition_on_a_constructed_example():
     assert "**7.50x**" in table and "first crossing vs first crossing" in table.lower()
     assert "5.00x" in table and "**5.00x**" not in table  # the second ratio: its own name, never bold
     assert "one rollout = 100 env steps" in table
-    assert "mean of the last 10 rollouts per seed, then mean +- std over 1 seed." in table
+    assert "mean of the last 10 rollouts per seed, then mean +- std over 1 seed (" in table
 
 
 def test_ratio_is_the_same_function_for_hand_made_curves():
