@@ -439,8 +439,6 @@ class Dagger:
         self.env_obs = ck["env_obs"].copy()
         restore_global_rng_states(ck["global_rng"])
         self.data = Aggregate(self.data.capacity, self.env.obs_dim, self.env.act_dim)
-        if self.iteration >= self.cfg.iterations:
-            return  # a finished run: nothing left to aggregate into (its data may be deleted)
         for x, y in _load_chunks(self.data_dir, self.iteration):
             self.data.append(x, y)
 
@@ -528,10 +526,13 @@ def imitate(
     if resume:
         stored = run.read_config()
         cfg, seed = ImitationConfig.from_dict(stored["imitation"]), stored["seed"]
+        checkpoint = run.load_checkpoint()
+        if checkpoint["iteration"] >= cfg.iterations:
+            return run  # finished: nothing to do (and its DAgger data may be deleted)
     env = make_env(robot, task, cfg.num_envs, seed, options)
     dagger = Dagger(teacher, robot, env, cfg, seed, run.path / "dagger")
     if resume:
-        dagger.load_state_dict(run.load_checkpoint())
+        dagger.load_state_dict(checkpoint)
     else:
         run.create()
         run.write_config(imitation_run_config(expert_dir, teacher, robot, cfg, seed))
