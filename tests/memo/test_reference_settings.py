@@ -244,14 +244,17 @@ def test_the_claw_experiments_plan_the_grasping_frame(tmp_path):
         assert not any("--lr-horizon" in j.args for j in jobs)  # the task's reference decay
 
 
-def test_a_spec_that_changes_only_the_transfer_shares_its_pretraining(tmp_path):
-    """claw-4-to-5-log-std-0 reuses claw-4-to-5's experts and imitations (its settings differ in
-    the transfer's initial log-std only) and passes that log-std to its transfers alone."""
+@pytest.mark.parametrize(
+    "name", ["claw-4-to-5-log-std-0", "claw-4-to-3-log-std-0", "claw-4-cube-to-sphere-log-std-0"]
+)
+def test_a_spec_that_changes_only_the_transfer_shares_its_pretraining(tmp_path, name):
+    """The claw's log-std-0 specs reuse claw-4-to-5's experts and imitations (their settings
+    differ in the transfer's initial log-std only) and pass that log-std to their transfers alone."""
     from memo.experiments.plan import plan
     from memo.experiments.spec import load_experiment
 
     runs = tmp_path / "runs"
-    spec = load_experiment(ROOT / "experiments/claw-4-to-5-log-std-0.yaml")
+    spec = load_experiment(ROOT / f"experiments/{name}.yaml")
     jobs = plan(spec, "cpu", runs / spec.name / "cpu")
     home = str(runs / "claw-4-to-5" / "cpu")
     assert all(j.home == home for j in jobs if j.name.startswith("pretrain/"))
