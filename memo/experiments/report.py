@@ -383,7 +383,8 @@ def plot_curves(path: Path, title: str, curves: dict[str, Curve]) -> None:
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 4), dpi=120)
     draw_curves(ax, title, curves)
-    ax.set_ylabel(f"return (no action penalty); dashed: {FINAL_WINDOW}-rollout average")
+    # two lines: on one, the label is taller than the 4-inch axes and is cut at both ends
+    ax.set_ylabel(f"return (no action penalty)\ndashed: {FINAL_WINDOW}-rollout average")
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
