@@ -1,7 +1,8 @@
-"""The matrix's new shipped specs (further structure transfers, a damaged robot, task transfers)
-run end to end at a tiny scale: each reduced to seed 0, MeMo and NerveNet (both transfer code
-paths), a few hundred steps, every job run in-process through the `memo` CLI in plan order, the
-shared pretraining (pretraining_from) once; then the report has every target."""
+"""The matrix's new shipped specs (further structure transfers, a damaged robot, task transfers,
+the hybrid in the reference's layout) run end to end at a tiny scale: each reduced to seed 0,
+MeMo and NerveNet (both transfer code paths), a few hundred steps, every job run in-process
+through the `memo` CLI in plan order, the shared pretraining (pretraining_from) once; then the
+report has every target."""
 
 import json
 from pathlib import Path
@@ -21,7 +22,7 @@ ROOT = Path(__file__).resolve().parents[2]
 EXPERIMENTS = ROOT / "experiments"
 NEW = [
     "centipede-6-to-24", "centipede-6-to-4", "centipede-6-to-12-broken", "claw-4-to-3",
-    "centipede-6-task-transfer", "claw-4-cube-to-sphere",
+    "centipede-6-task-transfer", "claw-4-cube-to-sphere", "ref-hybrid-6-to-10",
 ]  # fmt: skip
 TINY = {
     "expert_steps": 256, "imitation_iterations": 1, "transfer_steps": 256, "num_envs": 2, "rollout_steps": 64,
