@@ -419,7 +419,9 @@ def transfer(
     log_std: float = typer.Option(-1.0, help="initial action log-std (paper: -1.0)"),
     log_std_mode: str = typer.Option("learned", help="learned from --log-std (reference) | fixed at it"),
     normalizer: str = typer.Option(
-        "fresh", help="fresh running statistics (reference) | pooled: the source's local statistics, frozen"
+        "fresh",
+        help="fresh running statistics (reference) | pooled: the source's local statistics, frozen | "
+        "source: the source's statistics mapped onto the new robot, updated (for --fine-tune)",
     ),
     master_input: str = MASTER_INPUT,
     critic_input: str = CRITIC_INPUT,

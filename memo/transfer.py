@@ -39,7 +39,7 @@ from memo.runs import (
 )
 
 LOG_STD_MODES = ("learned", "fixed")
-NORMALIZERS = ("fresh", "pooled")
+NORMALIZERS = ("fresh", "pooled", "source")
 
 
 @dataclass
@@ -50,7 +50,9 @@ class TransferConfig:
     train_missing: bool = False  # train types the pretrained run lacks from scratch
     log_std: float = -1.0  # initial action log-std (paper: -1.0)
     log_std_mode: str = "learned"  # learned (reference) | fixed at log_std
-    normalizer: str = "fresh"  # fresh over every dim (reference) | pooled source local stats
+    # fresh over every dim (reference) | pooled source local stats | source: the source's statistics
+    # mapped onto the new robot (as zero-shot reads them) and updated from there (fine-tuning)
+    normalizer: str = "fresh"
     master_input: str = "full"  # what the new master reads: full obs (reference) | global part
     critic_input: str = "full"
     # Deterministic episodes of the policy as loaded, before any training (zero_shot.json): the
@@ -255,7 +257,12 @@ def transfer(
     with torch.no_grad():
         policy.log_std.fill_(spec.net.log_std_init)
     policy.log_std.requires_grad_(cfg.log_std_mode == "learned")
-    norm = transfer_normalizer(src.norm, src_cfg, pcfg, norm_types, cfg.normalizer, freeze=not cfg.fine_tune)
+    if cfg.normalizer == "source":
+        norm = zero_shot_normalizer(src.norm, src_cfg, pcfg, norm_types, freeze=False)
+    else:
+        norm = transfer_normalizer(
+            src.norm, src_cfg, pcfg, norm_types, cfg.normalizer, freeze=not cfg.fine_tune
+        )
     trainer = PPO(env, policy, spec.ppo, seed=spec.seed, norm=norm)
     start_or_resume(run, trainer, spec, pcfg, robot, resume)
     if not resume and cfg.zero_shot_episodes > 0:
@@ -275,12 +282,15 @@ def transfer(
 ZERO_SHOT = "zero_shot.json"
 
 
-def zero_shot_normalizer(src_norm: RunningNorm, src: PolicyConfig, dst: PolicyConfig, types) -> RunningNorm:
+def zero_shot_normalizer(
+    src_norm: RunningNorm, src: PolicyConfig, dst: PolicyConfig, types, freeze: bool = True
+) -> RunningNorm:
     """What the source policy's inputs look like on the new robot, by the source's statistics:
     its global statistics (the same root state) and each loaded (type, slot)'s pooled local
-    statistics. A fresh normaliser (what training starts from) would feed the pretrained
-    networks raw observations, which is not the policy that was trained."""
-    norm = transfer_normalizer(src_norm, src, dst, types, "pooled", freeze=True)
+    statistics. A fresh normaliser would feed the pretrained networks raw observations, which is
+    not the policy that was trained. `freeze=False` (normalizer "source", for fine-tuning a
+    whole pretrained policy): every statistic starts there and keeps updating, as in training."""
+    norm = transfer_normalizer(src_norm, src, dst, types, "pooled", freeze=freeze)
     cols = dst.structure.global_columns
     if src.structure.global_dim == dst.structure.global_dim:
         norm.mean[cols], norm.var[cols] = src_norm.mean[cols], src_norm.var[cols]

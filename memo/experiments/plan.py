@@ -210,6 +210,9 @@ class _Planner:
                     src = str(self._dir(source_of[method]))
                     args = ["transfer", "--from", src, "--to", robot_path, *common, *_transfer_args(settings)]
                     if PPO_PRETRAINED.get(method, ("", False))[1]:
+                        # a whole pretrained policy fine-tuned: it starts from the statistics it
+                        # was trained with (mapped onto the new robot), not from raw observations
+                        args[args.index("--normalizer") + 1] = "source"
                         args.append("--fine-tune")
                     after = (source_of[method],)
                 name = f"{prefix}transfer/{target.name}/{method}/seed{seed}"

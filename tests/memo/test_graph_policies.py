@@ -168,7 +168,9 @@ def _cli(*args):
 
 @pytest.mark.parametrize("kind", GRAPH_KINDS)
 def test_ppo_trains_and_transfers_through_memo(kind, tmp_path):
-    """memo train --policy KIND on centipede-4, then memo transfer --fine-tune to centipede-6."""
+    """memo train --policy KIND on centipede-4, then memo transfer --fine-tune --normalizer source
+    to centipede-6: the fine-tuned policy reads the observations through the source's statistics,
+    which keep updating from there."""
     src = tmp_path / "src"
     _cli("train", ROOT / "robots/centipede-4.yaml", "--policy", kind, "--steps", 128, "--out", src, *TINY)
     rows = (src / "metrics.csv").read_text().splitlines()
@@ -191,10 +193,18 @@ def test_ppo_trains_and_transfers_through_memo(kind, tmp_path):
         "--out",
         dst,
         "--fine-tune",
+        "--normalizer",
+        "source",
         *TINY,
     )
     extra = RunDir.existing(dst).read_config()["extra"]
     transferred, _ = load_policy(dst / "checkpoints/latest.pt")
+    src_norm = torch.load(src / "checkpoints/latest.pt", weights_only=False)["normalizer"]
+    dst_norm = torch.load(dst / "checkpoints/latest.pt", weights_only=False)["normalizer"]
+    src_cols, dst_cols = policy.cfg.structure.global_columns, transferred.cfg.structure.global_columns
+    samples = 2 + 2 * 32  # the transfer's: 2 envs' first observations, then TINY's one 2 x 32 rollout
+    assert dst_norm["count"][dst_cols] == pytest.approx(src_norm["count"][src_cols] + samples)
+    assert dst_norm["update_mask"].all()
     assert transferred.cfg.kind == kind and sorted(extra["loaded_types"]) == sorted(
         transferred.transfer_groups()[0]
     )
@@ -219,3 +229,4 @@ def test_spec_methods_plan_ppo_pretraining_and_fine_tuned_transfer(tmp_path):
         assert pre.args[0] == "train" and pre.args[pre.args.index("--policy") + 1] == kind
         tr = jobs[f"transfer/centipede-12/{kind}/seed0"]
         assert tr.args[0] == "transfer" and "--fine-tune" in tr.args and tr.after == (pre.name,)
+        assert tr.args[tr.args.index("--normalizer") + 1] == "source"  # the pretrained policy's inputs
