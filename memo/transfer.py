@@ -168,10 +168,16 @@ def transfer_normalizer(
 
     fresh: new running statistics over every dimension (the reference). pooled: fresh global
     statistics; each loaded (type, slot)'s local statistics pooled over the source's instances
-    of it, given to every new instance, and frozen while the modules are."""
+    of it, given to every new instance, and frozen while the modules are. source: pooled, and
+    the source's global statistics too (the same root state): what the source policy's inputs
+    look like on the new robot, for fine-tuning a whole pretrained policy."""
     norm = RunningNorm(dst.obs_dim, clip=src_norm.clip)
     if mode == "fresh":
         return norm
+    cols = dst.structure.global_columns
+    if mode == "source" and src.structure.global_dim == dst.structure.global_dim:
+        norm.mean[cols], norm.var[cols] = src_norm.mean[cols], src_norm.var[cols]
+        norm.count[cols] = src_norm.count[cols]
     for t in types:
         src_cols = src.structure.type_group(t).local_columns  # [M_src, S, Q]
         dst_cols = dst.structure.type_group(t).local_columns  # [M_dst, S, Q]
@@ -257,12 +263,7 @@ def transfer(
     with torch.no_grad():
         policy.log_std.fill_(spec.net.log_std_init)
     policy.log_std.requires_grad_(cfg.log_std_mode == "learned")
-    if cfg.normalizer == "source":
-        norm = zero_shot_normalizer(src.norm, src_cfg, pcfg, norm_types, freeze=False)
-    else:
-        norm = transfer_normalizer(
-            src.norm, src_cfg, pcfg, norm_types, cfg.normalizer, freeze=not cfg.fine_tune
-        )
+    norm = transfer_normalizer(src.norm, src_cfg, pcfg, norm_types, cfg.normalizer, freeze=not cfg.fine_tune)
     trainer = PPO(env, policy, spec.ppo, seed=spec.seed, norm=norm)
     start_or_resume(run, trainer, spec, pcfg, robot, resume)
     if not resume and cfg.zero_shot_episodes > 0:
@@ -282,20 +283,11 @@ def transfer(
 ZERO_SHOT = "zero_shot.json"
 
 
-def zero_shot_normalizer(
-    src_norm: RunningNorm, src: PolicyConfig, dst: PolicyConfig, types, freeze: bool = True
-) -> RunningNorm:
-    """What the source policy's inputs look like on the new robot, by the source's statistics:
-    its global statistics (the same root state) and each loaded (type, slot)'s pooled local
-    statistics. A fresh normaliser would feed the pretrained networks raw observations, which is
-    not the policy that was trained. `freeze=False` (normalizer "source", for fine-tuning a
-    whole pretrained policy): every statistic starts there and keeps updating, as in training."""
-    norm = transfer_normalizer(src_norm, src, dst, types, "pooled", freeze=freeze)
-    cols = dst.structure.global_columns
-    if src.structure.global_dim == dst.structure.global_dim:
-        norm.mean[cols], norm.var[cols] = src_norm.mean[cols], src_norm.var[cols]
-        norm.count[cols] = src_norm.count[cols]
-    return norm
+def zero_shot_normalizer(src_norm: RunningNorm, src: PolicyConfig, dst: PolicyConfig, types) -> RunningNorm:
+    """What the source policy's inputs look like on the new robot (transfer_normalizer's
+    "source"). A fresh normaliser would feed the pretrained networks raw observations, which is
+    not the policy that was trained."""
+    return transfer_normalizer(src_norm, src, dst, types, "source", freeze=True)
 
 
 def write_zero_shot(run: RunDir, robot, spec: RunSpec, policy, norm: RunningNorm, episodes: int) -> dict:

@@ -100,15 +100,18 @@ def _imitation_args(settings: dict) -> list[str]:
     ]
 
 
-def _transfer_args(settings: dict) -> list[str]:
+def _transfer_args(settings: dict, fine_tune: bool) -> list[str]:
+    """A fine-tuned whole pretrained policy starts from the statistics it was trained with (mapped
+    onto the new robot), not from raw observations: its normaliser is "source"."""
     init = settings["transfer_log_std_init"]
     return [
         "--log-std-mode",
         settings["transfer_log_std"],
         *([] if init is None else ["--log-std", str(init)]),
         "--normalizer",
-        settings["transfer_normalizer"],
+        "source" if fine_tune else settings["transfer_normalizer"],
         *_policy_args(settings),
+        *(["--fine-tune"] if fine_tune else []),
     ]
 
 
@@ -208,12 +211,16 @@ class _Planner:
                     after: tuple[str, ...] = ()
                 else:
                     src = str(self._dir(source_of[method]))
-                    args = ["transfer", "--from", src, "--to", robot_path, *common, *_transfer_args(settings)]
-                    if PPO_PRETRAINED.get(method, ("", False))[1]:
-                        # a whole pretrained policy fine-tuned: it starts from the statistics it
-                        # was trained with (mapped onto the new robot), not from raw observations
-                        args[args.index("--normalizer") + 1] = "source"
-                        args.append("--fine-tune")
+                    fine_tune = PPO_PRETRAINED.get(method, ("", False))[1]
+                    args = [
+                        "transfer",
+                        "--from",
+                        src,
+                        "--to",
+                        robot_path,
+                        *common,
+                        *_transfer_args(settings, fine_tune),
+                    ]
                     after = (source_of[method],)
                 name = f"{prefix}transfer/{target.name}/{method}/seed{seed}"
                 self.add(name, args, after, method=method, seed=seed, robot=target.name, variant=variant)

@@ -86,6 +86,11 @@ LEGS = {
 }
 
 
+def leg_joints(hinges: int) -> list[str]:
+    """A leg's joint names, proximal to distal (its slots)."""
+    return [j["name"] for link in LEGS[hinges] for j in link["joints"]]
+
+
 def segments(name: str) -> list[int]:
     """Hinges per leg of each segment, root to tail (0: no legs)."""
     return [0 if s == "N" else int(s[1:]) for s in LAYOUTS[name].split()]
@@ -115,9 +120,8 @@ def tree(name: str) -> dict:
 
 
 def _leg_module(seg: int, side: str, hinges: int) -> dict:
-    joints = [j["name"] for link in LEGS[hinges] for j in link["joints"]]
     return {"name": f"seg{seg}/{side}_leg", "type": f"leg{hinges}", "kind": "leg",
-            "joints": [f"seg{seg}/{side}_leg/{j}" for j in joints]}  # fmt: skip
+            "joints": [f"seg{seg}/{side}_leg/{j}" for j in leg_joints(hinges)]}  # fmt: skip
 
 
 def _body_module(name: str, type_: str, segs: list[int], legs_of: int | None = None, hinges: int = 0) -> dict:
@@ -126,7 +130,7 @@ def _body_module(name: str, type_: str, segs: list[int], legs_of: int | None = N
     joints = [f"seg{s}/yaw" for s in segs]
     slots = [f"yaw{k}" for k in range(len(segs))]
     if legs_of is not None:
-        for j in [j["name"] for link in LEGS[hinges] for j in link["joints"]]:
+        for j in leg_joints(hinges):
             for side in ("left", "right"):
                 joints.append(f"seg{legs_of}/{side}_leg/{j}")
                 slots.append(f"{side}_{j}")
@@ -168,7 +172,8 @@ def make(name: str, out: Path) -> Path:
     tree_file, part_file = out / "trees" / f"{name}.yaml", out / "partitions" / f"{name}.yaml"
     for f in (tree_file, part_file):
         f.parent.mkdir(parents=True, exist_ok=True)
-    tree_file.write_text(f"# {tree(name)['description']}\n" + _dump(tree(name)))
+    design = tree(name)
+    tree_file.write_text(f"# {design['description']}\n" + _dump(design))
     header = (
         f"# The reference's modules of {name[4:]} (rank_*.json of MeganTj/MeMo), in these joints' names\n"
     )
