@@ -67,6 +67,11 @@ def run(
         help="with several specs, the order jobs start in: spec (spec by spec, each method by method) "
         "or method (method by method across the specs: every spec's main comparison first)",
     ),
+    methods: list[str] = typer.Option(
+        None,
+        help="only these methods (repeat the flag) and the jobs they need; a later run without it "
+        "adds the rest, reusing what is done",
+    ),
 ):
     """Pretrain once, run every (method, seed) transfer in parallel on Ray; rerun to resume.
     Several specs run in one Ray session (the cores stay busy across them), each in
@@ -83,7 +88,9 @@ def run(
         specs = _load_specs(spec_paths, root, storage)
         if len(specs) > 1:
             where = runs or DEFAULT_RUNS
-            for summary in run_experiments(specs, scale, where, address, num_cpus, progress, order):
+            for summary in run_experiments(
+                specs, scale, where, address, num_cpus, progress, order, methods or None
+            ):
                 console.print(
                     f"{summary['experiment']}: {summary['ran']} jobs run (a shared one counted in each "
                     f"spec that plans it), {summary['reused']} reused; runs in {where}"
@@ -91,7 +98,9 @@ def run(
             return
         spec = specs[0]
         where = _root(spec, scale, root, runs)
-        summary = run_experiment(spec, scale, where, address, num_cpus, progress, storage, push_every)
+        summary = run_experiment(
+            spec, scale, where, address, num_cpus, progress, storage, push_every, methods or None
+        )
     except RunError as err:
         _fail(err)
     console.print(

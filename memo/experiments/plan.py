@@ -235,3 +235,21 @@ def plan(spec: ExperimentSpec, scale: str, root: Path) -> list[Job]:
             source_of = planner.pretrain(seed, resolved, variant)
             planner.transfers(seed, resolved, variant, source_of)
     return list(planner.jobs.values())
+
+
+def select_methods(jobs: list[Job], methods: list[str] | tuple[str, ...] | None) -> list[Job]:
+    """The jobs of `methods` and the jobs they need (an expert, a pretraining, a shared one),
+    in plan order; all of `jobs` when `methods` is None. `memo experiment run --methods`: a
+    spec's main comparison now, its costlier baselines by a later run without the filter (the
+    runs already done are reused)."""
+    if methods is None:
+        return jobs
+    by_name = {j.name: j for j in jobs}
+    keep: set[str] = set()
+    stack = [j.name for j in jobs if j.method in methods]
+    while stack:
+        name = stack.pop()
+        if name not in keep:
+            keep.add(name)
+            stack += by_name[name].after
+    return [j for j in jobs if j.name in keep]

@@ -29,7 +29,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from memo.errors import RunError
-from memo.experiments.plan import Job, job_dir, plan
+from memo.experiments.plan import Job, job_dir, plan, select_methods
 from memo.experiments.spec import ExperimentSpec
 from memo.experiments.storage import PULLED, CheckpointPusher, Storage, file_lock, scratch_root
 from memo.runs import RunDir, atomic_write_text, check_resumable, read_checkpoint
@@ -305,16 +305,25 @@ def run_experiment(
     progress=None,
     storage: str | None = None,
     push_every_s: float = 30.0,
+    methods: list[str] | None = None,
 ) -> dict:
     """Run (or resume) every job of `spec` at `scale` under `root`; returns the summary.
     `storage`: where the runs live (a directory or an fsspec URL; default: `root` itself, every
-    job working in it directly, which needs one machine or a filesystem every node shares)."""
-    root.mkdir(parents=True, exist_ok=True)
+    job working in it directly, which needs one machine or a filesystem every node shares).
+    `methods`: only those methods' jobs and what they need (plan.select_methods)."""
+    check_methods([spec], methods)
+    jobs = select_methods(plan(spec, scale, root), methods)  # a bad spec fails before a folder is made
     store = None
     if storage is not None and ("://" in str(storage) or Path(storage).resolve() != root.resolve()):
         store = Storage(storage)
+    if store is not None and spec.pretraining_from is not None:
+        raise RunError(
+            f"{spec.source}: pretraining_from reads another experiment's runs from the disk beside this "
+            "one's; with --storage, run the jobs without it (or give both experiments one spec)"
+        )
+    root.mkdir(parents=True, exist_ok=True)
     with _exclusive(root):
-        return _run_locked(spec, scale, root, address, num_cpus, progress, store, push_every_s)
+        return _run_locked(spec, scale, root, jobs, address, num_cpus, progress, store, push_every_s)
 
 
 @contextlib.contextmanager
@@ -333,13 +342,7 @@ def _exclusive(root: Path):
         lock.close()
 
 
-def _run_locked(spec, scale, root, address, num_cpus, progress, store=None, push_every_s=30.0) -> dict:
-    jobs = plan(spec, scale, root)
-    if store is not None and spec.pretraining_from is not None:
-        raise RunError(
-            f"{spec.source}: pretraining_from reads another experiment's runs from the disk beside this "
-            "one's; with --storage, run the jobs without it (or give both experiments one spec)"
-        )
+def _run_locked(spec, scale, root, jobs, address, num_cpus, progress, store=None, push_every_s=30.0) -> dict:
     if store is None:
         pending = [j for j in jobs if job_status(root, j) != "done"]
     else:
@@ -382,6 +385,7 @@ def run_experiments(
     num_cpus: int | None = None,
     progress=None,
     order: str = "spec",
+    methods: list[str] | None = None,
 ) -> list[dict]:
     """Run (or resume) several experiments in one Ray session, each in RUNS/<name>/<scale>; one
     summary per spec. The cores stay busy across them: a spec's last jobs (its slowest seed's
@@ -392,10 +396,14 @@ def run_experiments(
     specs (every spec's experts, then every spec's jobs of the first method, ...; methods ranked
     by their first appearance in the specs' lists), so that each spec's main comparison is
     complete before any spec's later methods start. A job two specs plan (a shared pretraining)
-    runs once."""
+    runs once. `methods`: only those methods' jobs and what they need (plan.select_methods)."""
     if order not in ORDERS:
         raise RunError(f"--order {order!r}: one of {', '.join(ORDERS)}")
+    check_methods(specs, methods)
     roots = [runs / spec.name / scale for spec in specs]
+    planned = [
+        select_methods(plan(spec, scale, root), methods) for spec, root in zip(specs, roots, strict=True)
+    ]
     with contextlib.ExitStack() as stack:
         for root in roots:
             root.mkdir(parents=True, exist_ok=True)
@@ -404,12 +412,9 @@ def run_experiments(
         remote = ray.remote(num_cpus=1, max_retries=0)(_run_after)
         driver = (socket.gethostname(), os.getpid())
         queue: dict[Path, Queued] = {}  # job directory -> the job, across specs, in priority order
-        planned = []
         start = time.perf_counter()
         try:
-            for spec, root in zip(specs, roots, strict=True):
-                jobs = plan(spec, scale, root)
-                planned.append(jobs)
+            for spec, root, jobs in zip(specs, roots, planned, strict=True):
                 by_name = {j.name: j for j in jobs}
                 pending = by_method_priority([j for j in jobs if job_status(root, j) != "done"], spec.methods)
                 for job in pending:
@@ -437,6 +442,17 @@ def run_experiments(
     if failed:
         raise RunError("jobs failed:\n" + "\n".join(f"  {r.name}: {r.error}" for r in failed))
     return summaries
+
+
+def check_methods(specs: list[ExperimentSpec], methods: list[str] | None) -> None:
+    """`--methods` names methods of the specs: a typo would otherwise select nothing, silently."""
+    known = {m for spec in specs for m in spec.methods}
+    unknown = [m for m in methods or () if m not in known]
+    if unknown:
+        names = ", ".join(spec.source or spec.name for spec in specs)
+        raise RunError(
+            f"--methods {' '.join(unknown)}: not a method of {names}; their methods: {', '.join(sorted(known))}"
+        )
 
 
 @dataclass(frozen=True)

@@ -297,6 +297,40 @@ def test_jobs_are_submitted_method_by_method_with_dependencies_first(tmp_path):
     assert ranks == sorted(ranks)  # experts, then memo's jobs, then rl-mlp's, ... the ablations last
 
 
+def test_methods_filter_keeps_those_methods_and_the_pretraining_they_need(tmp_path):
+    from memo.experiments.plan import select_methods
+
+    spec = load_experiment(EXPERIMENTS_DIR / "centipede-6-to-24.yaml")  # pretraining in centipede-6-to-12
+    jobs = plan(spec, "cpu", tmp_path / spec.name / "cpu")
+    chosen = select_methods(jobs, ["memo", "rl-mlp"])
+    names = {j.name for j in chosen}
+    assert {j.method for j in chosen} == {"", "memo", "rl-mlp"}  # experts: memo's imitation needs them
+    assert all(set(j.after) <= names for j in chosen)
+    assert [j.name for j in chosen] == [j.name for j in jobs if j.name in names]  # plan order kept
+    transfers = [j for j in chosen if j.robot]
+    assert len(transfers) == 2 * len(spec.seeds) and any(j.home for j in chosen)  # the shared pretraining
+    assert select_methods(jobs, None) == jobs
+
+
+def test_methods_filter_names_an_unknown_method():
+    from memo.experiments.runner import check_methods
+
+    spec = load_experiment(EXPERIMENTS_DIR / "centipede-6-to-24.yaml")
+    with pytest.raises(RunError, match=r"--methods memo-typo: not a method of .*centipede-6-to-24.yaml"):
+        check_methods([spec], ["memo", "memo-typo"])
+    check_methods([spec], None)
+
+
+def test_a_spec_that_cannot_be_planned_leaves_no_folder_behind(tmp_path):
+    from memo.experiments.runner import run_experiment
+
+    spec = load_experiment(EXPERIMENTS_DIR / "centipede-6-to-24.yaml")
+    root = tmp_path / "elsewhere"  # pretraining_from needs RUNS/<name>/<scale>
+    with pytest.raises(RunError, match="pretraining_from needs the default layout"):
+        run_experiment(spec, "smoke", root)
+    assert not root.exists()
+
+
 def test_status_counts_done_interrupted_and_new_per_method(tmp_path):
     from memo.experiments.status import experiment_status, status_lines
 
