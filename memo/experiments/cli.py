@@ -117,6 +117,11 @@ def report(
     runs: Path = RUNS,
     out: Path = typer.Option(None, help="with several specs: where the overview goes (default RUNS)"),
     storage: str = STORAGE,
+    published: list[Path] = typer.Option(
+        None,
+        help="with several specs: a folder of published reports (<folder>/<spec name>/, as "
+        "docs/results/faithful); a spec with no runs under RUNS is read from it (repeatable)",
+    ),
 ):
     """Mean +- std curves per method (PNG, CSV) and the comparison table (Markdown). With
     --storage, the finished runs are first copied from storage into --root. With several specs,
@@ -128,7 +133,7 @@ def report(
             given = root if root is not None or runs is None else _root(specs[0], scale, None, runs)
             path = _report_one(spec_paths[0], specs[0], scale, given, storage)
         else:
-            path = _report_many(spec_paths, specs, scale, runs or DEFAULT_RUNS, out)
+            path = _report_many(spec_paths, specs, scale, runs or DEFAULT_RUNS, out, published or [])
     except RunError as err:
         _fail(err)
     typer.echo(path.read_text())
@@ -148,7 +153,9 @@ def _report_one(spec_path: Path, spec, scale: str, root: Path | None, storage: s
     return write_report(spec, scale, where, command)
 
 
-def _report_many(spec_paths: list[Path], specs, scale: str, runs: Path, out: Path | None) -> Path:
+def _report_many(
+    spec_paths: list[Path], specs, scale: str, runs: Path, out: Path | None, published: list[Path]
+) -> Path:
     from memo.experiments.overview import write_overview
     from memo.experiments.reporting import write_report
 
@@ -162,7 +169,8 @@ def _report_many(spec_paths: list[Path], specs, scale: str, runs: Path, out: Pat
                 )
             except RunError as err:  # nothing logged yet: the overview names it
                 console.print(f"{spec.name}: {err}")
-    return write_overview(specs, scale, runs, out or runs, command + (f" --out {out}" if out else ""))
+    command += "".join(f" --published {p}" for p in published) + (f" --out {out}" if out else "")
+    return write_overview(specs, scale, runs, out or runs, command, published)
 
 
 @app.command()

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from memo.errors import RunError
 from memo.experiments import report
+from memo.experiments.published import read_published_groups
 from memo.experiments.reporting import Group, read_groups, target_title
 from memo.experiments.spec import ExperimentSpec
 
@@ -24,6 +25,7 @@ from memo.experiments.spec import ExperimentSpec
 class Pair:
     spec: ExperimentSpec
     group: Group
+    published: Path | None = None  # the report folder it was read from, when not from its runs
 
     @property
     def title(self) -> str:
@@ -31,16 +33,31 @@ class Pair:
         return f"{self.group.variant}: {move}" if self.group.variant else move
 
 
-def read_pairs(specs: list[ExperimentSpec], scale: str, runs: Path) -> tuple[list[Pair], list[str]]:
-    """Every (spec, variant, target) with a logged rollout, and the specs that have none yet."""
+def read_pairs(
+    specs: list[ExperimentSpec], scale: str, runs: Path, published: list[Path] = ()
+) -> tuple[list[Pair], list[str]]:
+    """Every (spec, variant, target) with a logged rollout, and the specs that have none yet. A
+    spec with nothing under `runs` is read from the first of the `published` folders that holds
+    its report's files (`<folder>/<spec name>/`, memo.experiments.published)."""
     pairs, missing = [], []
     for spec in specs:
         root = runs / spec.name / scale
         found = [Pair(spec, g) for g in read_groups(spec, scale, root) if g.curves] if root.is_dir() else []
+        for folder in published:
+            if found:
+                break
+            found = [
+                Pair(spec, g, folder / spec.name)
+                for g in read_published_groups(spec, scale, folder / spec.name)
+            ]
         if not found:
-            missing.append(f"{spec.name} (nothing logged under {root})")
+            reports = "".join(f"; no report in {p / spec.name}" for p in published)
+            missing.append(f"{spec.name} (nothing logged under {root}{reports})")
         pairs += found
     return pairs, missing
+
+
+PUBLISHED_MARK = " (report)"
 
 
 def _methods(specs: list[ExperimentSpec]) -> list[str]:
@@ -78,8 +95,17 @@ def overview_lines(pairs: list[Pair], methods: list[str], missing: list[str], co
         g = pair.group
         by = {r.method: r for r in g.rows}
         ratio = report.format_ratio(g.ratio) if g.ratio is not None else "-"
-        cells = [pair.spec.name, pair.title, *(_cell(by.get(m)) for m in methods), g.best or "none", ratio]
+        name = pair.spec.name + (PUBLISHED_MARK if pair.published else "")
+        cells = [name, pair.title, *(_cell(by.get(m)) for m in methods), g.best or "none", ratio]
         lines.append("| " + " | ".join(cells) + " |")
+    folders = sorted({str(p.published) for p in pairs if p.published})
+    if folders:
+        lines += [
+            "",
+            f"{PUBLISHED_MARK} Read from its published report (its curves and finals CSVs; no runs under "
+            f"the --runs folder): {', '.join(f'`{f}`' for f in folders)}. Its REPORT.md there names the "
+            "commits its runs were made at.",
+        ]
     if missing:
         lines += ["", "No runs yet: " + "; ".join(missing) + "."]
     return [*lines, "", "![curves](overview.png)", ""]
@@ -117,9 +143,12 @@ def write_csv(path: Path, pairs: list[Pair], methods: list[str]) -> None:
                     )
 
 
-def write_overview(specs: list[ExperimentSpec], scale: str, runs: Path, out: Path, command: str) -> Path:
-    """Write out/OVERVIEW.md, overview.png and overview.csv across `specs`; return the .md path."""
-    pairs, missing = read_pairs(specs, scale, runs)
+def write_overview(
+    specs: list[ExperimentSpec], scale: str, runs: Path, out: Path, command: str, published: list[Path] = ()
+) -> Path:
+    """Write out/OVERVIEW.md, overview.png and overview.csv across `specs` (a spec without runs
+    read from `published` report folders, see read_pairs); return the .md path."""
+    pairs, missing = read_pairs(specs, scale, runs, published)
     if not pairs:
         raise RunError(f"no experiment under {runs} has logged a transfer rollout at scale {scale!r}")
     methods = _methods(specs)

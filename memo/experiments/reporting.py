@@ -10,6 +10,7 @@ markers) head the report and each table.
 
 from __future__ import annotations
 
+import csv
 import json
 import re
 from dataclasses import dataclass, field
@@ -24,6 +25,29 @@ from memo.experiments.runner import DONE_MARKER, SUMMARY
 from memo.experiments.spec import ExperimentSpec
 
 UNKNOWN_COMMIT = "unknown"
+FINALS_SUFFIX = ".finals.csv"  # beside each <stem>.csv: memo.experiments.published reads both
+FINALS_COLUMNS = [
+    "method", "seeds", "seeds_done", "seeds_planned", "final", "final_std", "seed_finals", "seed_ends",
+]  # fmt: skip
+
+
+def _numbers(values, digits: int = 4) -> str:
+    return " ".join(f"{v:.{digits}f}" for v in values)
+
+
+def write_finals_csv(path: Path, group: Group) -> None:
+    """`group`'s rows (as its report table prints them) and each seed's final, one line a method."""
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(FINALS_COLUMNS)
+        for r in group.rows:
+            c = group.curves[r.method]
+            done = "" if r.seeds_done is None else r.seeds_done
+            planned = "" if r.seeds_planned is None else r.seeds_planned
+            w.writerow(
+                [r.method, r.seeds, done, planned, f"{r.final:.4f}", f"{r.final_std:.4f}"]
+                + [_numbers(c.finals), _numbers(c.ends, 0)]
+            )
 
 
 def method_curves(root: Path, robot: str, methods, seeds) -> dict[str, report.Curve]:
@@ -227,7 +251,8 @@ def _target_line(spec: ExperimentSpec, name: str) -> str:
     return line
 
 
-def _stem(variant: str, robot: str) -> str:
+def stem(variant: str, robot: str) -> str:
+    """The file name (no suffix) of a (variant, target)'s curves in a report folder."""
     name = f"{variant}-{robot}" if variant else robot
     return re.sub(r"[^A-Za-z0-9_.-]", "_", name)
 
@@ -314,10 +339,11 @@ def write_report(spec: ExperimentSpec, scale: str, root: Path, command: str) -> 
         notes = _notes(by) + success_table(root, jobs_by) + zero_shot_table(root, jobs_by)
         notes.append(commit_line(group_commits))
         sections.append(report.markdown_table(title, rows, best, ratio, budget, notes))
-        stem = _stem(variant, robot)
-        report.plot_curves(out / f"{stem}.png", f"{spec.name}: {where or robot}", curves)
-        report.write_curves_csv(out / f"{stem}.csv", curves)
-        sections += [f"![curves]({stem}.png)", ""]
+        name = stem(variant, robot)
+        report.plot_curves(out / f"{name}.png", f"{spec.name}: {where or robot}", curves)
+        report.write_curves_csv(out / f"{name}.csv", curves)
+        write_finals_csv(out / f"{name}{FINALS_SUFFIX}", g)
+        sections += [f"![curves]({name}.png)", ""]
         overview.append((variant, robot, rows, ratio))
     if not overview:
         raise RunError(

@@ -192,6 +192,41 @@ def test_overview_has_one_row_per_pair_across_specs_and_a_figure(tmp_path):
     assert (tmp_path / "out/overview.csv").read_text().count("\n") == 1 + 3 * 2
 
 
+def test_an_overview_from_published_reports_equals_the_one_from_their_runs(tmp_path):
+    import shutil
+
+    runs, published = tmp_path / "runs", tmp_path / "published"
+    specs = [
+        load_experiment(_spec(tmp_path, "transfer_tasks: [locomotion-gap, locomotion-ridged]\n", "tasks")),
+        load_experiment(_broken(tmp_path, ["seg2/yaw"], "damaged")),
+    ]
+    rng = np.random.default_rng(0)
+    for spec in specs:
+        root = runs / spec.name / "smoke"
+        for job in (j for j in plan(spec, "smoke", root) if j.robot):
+            top = 20 if job.method == "memo" else 10
+            _fake_run(root, job, np.linspace(1, top, 30) + rng.normal(0, 2, 30))
+        reporting.write_report(spec, "smoke", root, "cmd")
+        shutil.copytree(root / "report", published / spec.name)
+    from_runs = overview.write_overview(specs, "smoke", runs, tmp_path / "a", "cmd").read_text()
+    shutil.rmtree(runs / "damaged")  # its runs gone: only its report is left
+    mixed = overview.write_overview(specs, "smoke", runs, tmp_path / "b", "cmd", [published]).read_text()
+
+    def rows(text):
+        return [line for line in text.splitlines() if line.startswith(("| tasks", "| damaged"))]
+
+    assert len(rows(from_runs)) == 3
+    assert rows(mixed) == [
+        r.replace("| damaged |", f"| damaged{overview.PUBLISHED_MARK} |") for r in rows(from_runs)
+    ]
+    assert str(published / "damaged") in mixed and "No runs yet" not in mixed
+    (published / "damaged" / "centipede-8-broken.finals.csv").write_text("method,final\nmemo,1.0\n")
+    with pytest.raises(
+        RunError, match=r"centipede-8-broken\.finals\.csv: expected the columns method, seeds"
+    ):
+        overview.write_overview(specs, "smoke", runs, tmp_path / "c", "cmd", [published])
+
+
 def test_report_cli_refuses_root_with_several_specs(tmp_path):
     from typer.testing import CliRunner
 
