@@ -32,6 +32,7 @@ def _ppo(
     lr_horizon=None,
     value_clip=True,
     adv_norm="batch",
+    obs_norm_update="rollout",
 ):
     """The PPO config of a run on `task`; lr_horizon None: the reference's for the task."""
     from memo.ppo import PPOConfig
@@ -48,6 +49,7 @@ def _ppo(
             lr_horizon_steps=lr_horizon or None,
             clip_value_loss=value_clip,
             adv_norm=adv_norm,
+            obs_norm_update=obs_norm_update,
         )
     except ValueError as err:
         raise RunError(str(err)) from None
@@ -113,6 +115,11 @@ VALUE_CLIP = typer.Option(True, "--value-clip/--no-value-clip", help="clip the v
 ADV_NORM = typer.Option(
     "batch", help="advantage normalisation over the whole rollout (reference) | minibatch"
 )
+OBS_NORM_UPDATE = typer.Option(
+    "rollout",
+    help="observation statistics take in each rollout after it (default) | step: each step's "
+    "observations as they arrive (the reference's VecNormalize)",
+)
 MASTER_INPUT = typer.Option(
     "full", help="modular: the master reads the full observation (reference) | global"
 )
@@ -148,6 +155,7 @@ def train(
     lr_horizon: int = LR_HORIZON,
     value_clip: bool = VALUE_CLIP,
     adv_norm: str = ADV_NORM,
+    obs_norm_update: str = OBS_NORM_UPDATE,
     hidden: str = typer.Option("64,64", help="MLP policy/critic layers"),
     master_dim: int = typer.Option(None, help="modular: master width D (default: 128 locomotion, 64 grasp)"),
     master_input: str = MASTER_INPUT,
@@ -179,7 +187,19 @@ def train(
             task,
             policy,
             out,
-            _ppo(task, steps, num_envs, num_steps, minibatches, epochs, lr, lr_horizon, value_clip, adv_norm),
+            _ppo(
+                task,
+                steps,
+                num_envs,
+                num_steps,
+                minibatches,
+                epochs,
+                lr,
+                lr_horizon,
+                value_clip,
+                adv_norm,
+                obs_norm_update,
+            ),
             seed,
             _net(
                 hidden,
@@ -414,6 +434,7 @@ def transfer(
     lr_horizon: int = LR_HORIZON,
     value_clip: bool = VALUE_CLIP,
     adv_norm: str = ADV_NORM,
+    obs_norm_update: str = OBS_NORM_UPDATE,
     fine_tune: bool = typer.Option(False, "--fine-tune", help="train the loaded modules too"),
     train_missing: bool = typer.Option(False, "--train-missing", help="train types the pretrained run lacks"),
     log_std: float = typer.Option(-1.0, help="initial action log-std (paper: -1.0)"),
@@ -457,7 +478,19 @@ def transfer(
             to,
             task,
             out,
-            _ppo(task, steps, num_envs, num_steps, minibatches, epochs, lr, lr_horizon, value_clip, adv_norm),
+            _ppo(
+                task,
+                steps,
+                num_envs,
+                num_steps,
+                minibatches,
+                epochs,
+                lr,
+                lr_horizon,
+                value_clip,
+                adv_norm,
+                obs_norm_update,
+            ),
             seed,
             cfg,
             resume,

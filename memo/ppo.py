@@ -3,7 +3,9 @@
 One iteration = `collect` (num_steps x num_envs transitions, one torch thread, no autograd) then
 `update` (epochs x minibatches of the clipped objective, `update_threads` torch threads).
 Observations are normalised with running statistics frozen during a rollout and refreshed after
-it, so the policy sees in the update exactly what it saw when acting.
+it (or, with obs_norm_update "step", refreshed with every step's observations as the reference's
+VecNormalize does); the update reads the normalised observations stored while acting, so it sees
+exactly what the policy saw.
 
 Where the time goes (docs/SPEED.md, "Training"): the env step dominates collection, so the loop
 does per step only what the next action needs (normalise, actor forward, sample with noise drawn
@@ -31,6 +33,9 @@ from memo.normalize import ReturnScaler, RunningNorm
 LOG_SQRT_2PI = 0.5 * math.log(2 * math.pi)
 
 
+OBS_NORM_UPDATES = ("rollout", "step")
+
+
 @dataclass
 class PPOConfig:
     """PPO settings; defaults are the paper's locomotion values."""
@@ -55,6 +60,12 @@ class PPOConfig:
     adv_norm: str = "batch"  # over the whole rollout once (reference) | "minibatch" each
     clip_value_loss: bool = True  # the value loss clipped around the rollout's values (reference)
     normalize_obs: bool = True  # running mean/std of observations, stored with the checkpoint
+    # When the statistics take in new observations: "rollout", all of a rollout's after it (this
+    # project's default: one batched merge); "step", each step's as it arrives, the next
+    # observation normalised with them (the reference code's VecNormalize; it matters where the
+    # statistics start fresh: a transfer's first rollout is otherwise normalised by the 16 reset
+    # observations alone).
+    obs_norm_update: str = "rollout"
     scale_reward: bool = True  # divide rewards by the running std of the discounted return
     collect_threads: int = 1  # torch threads while stepping: more spin against MuJoCo's threads
     # Torch intra-op threads for the update. 1 on purpose (docs/SPEED.md): on a quiet machine 2
@@ -87,6 +98,10 @@ class PPOConfig:
             raise ValueError(f"lr_horizon_steps must be positive or None, got {self.lr_horizon_steps}")
         if self.adv_norm not in ("batch", "minibatch"):
             raise ValueError(f"adv_norm must be 'batch' or 'minibatch', got {self.adv_norm!r}")
+        if self.obs_norm_update not in OBS_NORM_UPDATES:
+            raise ValueError(
+                f"obs_norm_update must be one of {OBS_NORM_UPDATES}, got {self.obs_norm_update!r}"
+            )
 
     @property
     def batch_size(self) -> int:
@@ -502,11 +517,15 @@ class PPO:
             normalize, actor = self._rollout_normalizer(), self._rollout_actor(N)
             log_std = policy.log_std
             std = log_std.exp().numpy()
+            per_step = cfg.normalize_obs and cfg.obs_norm_update == "step"
             for t in range(T):
                 normalize(self.obs, raw["obs"][t], obs_np[t])
                 actor(buf["obs"][t], out=buf["means"][t])
                 _sample_actions(means_np[t], std, noise[t], actions_np[t], raw["clipped"])
                 self.obs, reward, term, trunc, info = env.step(raw["clipped"])
+                if per_step:  # the next step's observation is normalised with itself taken in
+                    self.norm.update(self.obs)
+                    normalize = self._rollout_normalizer()
                 # What the rewards need (scaling, episode sums, truncation bootstraps) waits
                 # for the end of the rollout: none of it changes the next action.
                 eval_reward = info.get("eval_return_term", reward)
@@ -525,7 +544,7 @@ class PPO:
         buf["dones"].copy_(torch.from_numpy(raw["dones"]))
         episodes = self._finished_episodes(raw)
         self.global_step += T * N
-        if cfg.normalize_obs:
+        if cfg.normalize_obs and cfg.obs_norm_update == "rollout":
             self.norm.update(raw["obs"].reshape(T * N, -1))
         adv, returns = compute_gae(
             buf["rewards"], buf["values"], buf["dones"], last_value, cfg.gamma, cfg.gae_lambda

@@ -238,3 +238,23 @@ def test_an_update_refuses_parameters_cut_off_from_the_flat_tensor():
     tr.policy.zero_grad()  # set_to_none: the gradients would no longer reach Adam
     with pytest.raises(RuntimeError, match="zero_grad"):
         tr.iterate()
+
+
+def test_per_step_statistics_normalise_each_observation_with_itself_taken_in():
+    # obs_norm_update="step" (the reference's VecNormalize): step t's observation is normalised
+    # by statistics over the reset observations and every observation up to and including it.
+    tr = _trainer(6, obs_norm_update="step")
+    tr._reset()
+    oracle = RunningNorm(tr.env.obs_dim)
+    oracle.update(tr.obs)
+    rollout, _ = tr.collect()
+    raw = tr._raw["obs"]  # [T, N, D], as the env gave them
+    for t in range(raw.shape[0]):
+        if t > 0:
+            oracle.update(raw[t])
+        expected = oracle(torch.from_numpy(raw[t]))
+        assert torch.allclose(rollout["obs"][t], expected, atol=1e-5), t
+    oracle.update(tr.obs)  # the rollout's last observation is taken in too
+    assert np.allclose(tr.norm.mean, oracle.mean) and np.allclose(tr.norm.var, oracle.var)
+    with pytest.raises(ValueError, match="obs_norm_update must be one of"):
+        _trainer(6, obs_norm_update="episode")
