@@ -32,7 +32,7 @@ def _ppo(
     lr_horizon=None,
     value_clip=True,
     adv_norm="batch",
-    obs_norm_update="rollout",
+    obs_norm_update="step",
 ):
     """The PPO config of a run on `task`; lr_horizon None: the reference's for the task."""
     from memo.ppo import PPOConfig
@@ -116,9 +116,9 @@ ADV_NORM = typer.Option(
     "batch", help="advantage normalisation over the whole rollout (reference) | minibatch"
 )
 OBS_NORM_UPDATE = typer.Option(
-    "rollout",
-    help="observation statistics take in each rollout after it (default) | step: each step's "
-    "observations as they arrive (the reference's VecNormalize)",
+    "step",
+    help="observation statistics take in each step's observations as they arrive (the "
+    "reference's VecNormalize) | rollout: each rollout's after it (this project's before 2026-12-15)",
 )
 MASTER_INPUT = typer.Option(
     "full", help="modular: the master reads the full observation (reference) | global"

@@ -49,7 +49,7 @@ class RunningNorm:
 
     def rollout_normalizer(self):
         """`fn(x, raw_out, out)`: copies float32 numpy rows x into raw_out and writes `self(x)`
-        into out, with the statistics as they are now (they are frozen during a rollout).
+        into out, with the statistics as they are now (PPO asks for a new one whenever they change).
 
         The same float32 operations as __call__ (subtract, multiply, clip) in one compiled
         loop instead of a copy and three torch dispatches: the rollout does this once per env

@@ -2,10 +2,10 @@
 
 One iteration = `collect` (num_steps x num_envs transitions, one torch thread, no autograd) then
 `update` (epochs x minibatches of the clipped objective, `update_threads` torch threads).
-Observations are normalised with running statistics frozen during a rollout and refreshed after
-it (or, with obs_norm_update "step", refreshed with every step's observations as the reference's
-VecNormalize does); the update reads the normalised observations stored while acting, so it sees
-exactly what the policy saw.
+Observations are normalised with running statistics that take in every step's observations as
+they arrive (the reference's VecNormalize; obs_norm_update "rollout": frozen during a rollout and
+refreshed after it); the update reads the normalised observations stored while acting, so it
+sees exactly what the policy saw.
 
 Where the time goes (docs/SPEED.md, "Training"): the env step dominates collection, so the loop
 does per step only what the next action needs (normalise, actor forward, sample with noise drawn
@@ -60,12 +60,12 @@ class PPOConfig:
     adv_norm: str = "batch"  # over the whole rollout once (reference) | "minibatch" each
     clip_value_loss: bool = True  # the value loss clipped around the rollout's values (reference)
     normalize_obs: bool = True  # running mean/std of observations, stored with the checkpoint
-    # When the statistics take in new observations: "rollout", all of a rollout's after it (this
-    # project's default: one batched merge); "step", each step's as it arrives, the next
-    # observation normalised with them (the reference code's VecNormalize; it matters where the
-    # statistics start fresh: a transfer's first rollout is otherwise normalised by the 16 reset
-    # observations alone).
-    obs_norm_update: str = "rollout"
+    # When the statistics take in new observations: "step", each step's as it arrives, the next
+    # observation normalised with them (the reference code's VecNormalize); "rollout", all of a
+    # rollout's after it (this project's choice before 2026-12-15). It matters where the
+    # statistics start fresh under a trained network: per rollout, a transfer's first rollout is
+    # normalised by the reset observations alone (docs/MEMO.md, item 10).
+    obs_norm_update: str = "step"
     scale_reward: bool = True  # divide rewards by the running std of the discounted return
     collect_threads: int = 1  # torch threads while stepping: more spin against MuJoCo's threads
     # Torch intra-op threads for the update. 1 on purpose (docs/SPEED.md): on a quiet machine 2
@@ -116,7 +116,8 @@ class PPOConfig:
 
     @classmethod
     def from_dict(cls, d: dict) -> PPOConfig:
-        return cls(**d)
+        # a run configured before obs_norm_update existed updated its statistics per rollout
+        return cls(**{"obs_norm_update": "rollout", **d})
 
     @property
     def num_updates(self) -> int:
@@ -127,7 +128,12 @@ class PPOConfig:
 
 
 # This project's earlier PPO: the "old" settings of the faithful-MeMo comparison (docs/RESULTS.md).
-LEGACY_PPO = {"lr_horizon_steps": None, "adv_norm": "minibatch", "clip_value_loss": False}
+LEGACY_PPO = {
+    "lr_horizon_steps": None,
+    "adv_norm": "minibatch",
+    "clip_value_loss": False,
+    "obs_norm_update": "rollout",
+}
 
 
 @contextmanager

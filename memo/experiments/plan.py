@@ -75,6 +75,8 @@ def _ppo_args(
         settings[f"{prefix}ppo"] == "old"
     ):  # lr annealed within the run, per-minibatch adv. norm, no value clip
         args += ["--lr-horizon", "0", "--adv-norm", "minibatch", "--no-value-clip"]
+    if settings[f"{prefix}obs_norm_update"] == "rollout":  # "step" is the CLI's (the reference's)
+        args += ["--obs-norm-update", "rollout"]
     return args
 
 

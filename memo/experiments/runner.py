@@ -25,6 +25,7 @@ import socket
 import subprocess
 import sys
 import time
+from collections import Counter
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -56,6 +57,43 @@ def job_status(root: Path, job: Job) -> str:
     return "stillborn" if run.path.exists() else "new"
 
 
+def _comparable(args) -> list[str]:
+    """A command with each path reduced to its last part: the same job planned from another
+    checkout or runs folder compares equal, a changed flag or robot does not."""
+    return [Path(a).name if os.path.isabs(a) else a for a in args]
+
+
+def changed_args(root: Path, job: Job) -> str | None:
+    """How a done job's recorded command differs from what the plan asks now (None: the same,
+    or a marker too old to record it)."""
+    marker = json.loads((job_dir(root, job) / DONE_MARKER).read_text())
+    recorded = marker.get("args")
+    if not recorded or _comparable(recorded) == _comparable(job.args):
+        return None
+    was, now = _comparable(recorded), _comparable(job.args)
+    added, dropped = (
+        list((Counter(now) - Counter(was)).elements()),
+        list((Counter(was) - Counter(now)).elements()),
+    )
+    parts = ([f"the plan now adds `{' '.join(added)}`"] if added else []) + (
+        [f"drops `{' '.join(dropped)}`"] if dropped else []
+    )
+    return ", ".join(parts) or "the same flags in another order"
+
+
+def check_unchanged(root: Path, jobs: list[Job]) -> None:
+    """Refuse to reuse done runs made with other arguments than the plan's (an edited spec, a
+    changed default): their results would be read as the new settings'."""
+    changed = [(j, d) for j in jobs if job_status(root, j) == "done" and (d := changed_args(root, j))]
+    if changed:
+        lines = "\n".join(f"  {job_dir(root, j)}: {d}" for j, d in changed[:8])
+        more = f"\n  ... and {len(changed) - 8} more" if len(changed) > 8 else ""
+        raise RunError(
+            f"{len(changed)} finished runs were made with other arguments than the spec now plans:\n"
+            f"{lines}{more}\nrun into a new --runs folder, or remove those runs to make them again"
+        )
+
+
 @dataclass(frozen=True)
 class JobResult:
     name: str
@@ -66,6 +104,7 @@ class JobResult:
     log: str
     error: str = ""
     commit: str | None = None  # the code's git commit ("-dirty": uncommitted changes); None: unknown
+    args: tuple[str, ...] = ()  # the job's planned command (a marker written before 2026-12-15: ())
 
 
 def code_commit(path: Path | None = None) -> str | None:
@@ -154,6 +193,7 @@ def _run_command(
         str(log),
         "" if proc.returncode == 0 else f"exit {proc.returncode}; see {log}",
         commit,
+        tuple(job.args),
     )
 
 
@@ -344,6 +384,7 @@ def _exclusive(root: Path):
 
 def _run_locked(spec, scale, root, jobs, address, num_cpus, progress, store=None, push_every_s=30.0) -> dict:
     if store is None:
+        check_unchanged(root, jobs)
         pending = [j for j in jobs if job_status(root, j) != "done"]
     else:
         pending = [j for j in jobs if stored_status(store, j) != "done"]
@@ -414,6 +455,8 @@ def run_experiments(
         queue: dict[Path, Queued] = {}  # job directory -> the job, across specs, in priority order
         start = time.perf_counter()
         try:
+            for root, jobs in zip(roots, planned, strict=True):
+                check_unchanged(root, jobs)
             for spec, root, jobs in zip(specs, roots, planned, strict=True):
                 by_name = {j.name: j for j in jobs}
                 pending = by_method_priority([j for j in jobs if job_status(root, j) != "done"], spec.methods)

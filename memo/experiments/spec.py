@@ -88,6 +88,10 @@ class Settings(_Strict):
     # normalised over the rollout; "old" = lr annealed within the run, none, per minibatch.
     ppo: Literal["reference", "old"] | None = None
     pretrain_ppo: Literal["reference", "old"] | None = None
+    # when the observation statistics take in new observations (PPOConfig.obs_norm_update), in the
+    # transfer stage and in the pretraining: "step" as the reference's VecNormalize, or "rollout"
+    obs_norm_update: Literal["step", "rollout"] | None = None
+    pretrain_obs_norm_update: Literal["step", "rollout"] | None = None
     minibatches: int | None = Field(None, gt=0, description="overrides the scale's, transfer stage")
     pretrain_minibatches: int | None = Field(None, gt=0, description="overrides the scale's, pretraining")
     transfer_rollout_steps: int | None = Field(None, gt=0, description="overrides the scale's")
@@ -111,6 +115,8 @@ REFERENCE_SETTINGS = {
     "transfer_normalizer": "fresh",
     "ppo": "reference",
     "pretrain_ppo": "reference",
+    "obs_norm_update": "step",
+    "pretrain_obs_norm_update": "step",
     "minibatches": None,
     "pretrain_minibatches": None,
     "transfer_rollout_steps": None,
@@ -127,6 +133,8 @@ OLD_SETTINGS = {
     "transfer_normalizer": "pooled",
     "ppo": "old",
     "pretrain_ppo": "old",
+    "obs_norm_update": "rollout",
+    "pretrain_obs_norm_update": "rollout",
     "minibatches": 4,  # the earlier cpu scale's
     "pretrain_minibatches": 4,
     "dagger_rollouts": "stochastic",
@@ -296,6 +304,7 @@ TRANSFER_ONLY_SETTINGS = (
     "transfer_log_std_init",
     "transfer_normalizer",
     "ppo",
+    "obs_norm_update",
     "minibatches",
     "transfer_rollout_steps",
 )

@@ -138,8 +138,10 @@ class RecordingEnv(FakeEnv):
 def test_rollout_rewards_and_episodes_match_a_step_by_step_oracle():
     """Scaling, truncation bootstraps and episode sums are done after the rollout's last step:
     they must equal doing them at every step, as written here from their definitions. Only a
-    truncated episode is bootstrapped with gamma * V(final obs); a terminated one is not."""
-    tr = _trainer(6)
+    truncated episode is bootstrapped with gamma * V(final obs); a terminated one is not.
+    (Statistics frozen during the rollout: with per-step ones the final observations are
+    normalised with the rollout's last statistics, a difference of one rollout's updates.)"""
+    tr = _trainer(6, obs_norm_update="rollout")
     tr.env = env = RecordingEnv(num_envs=4, seed=6)
     tr.iterate()  # the scaler and the normaliser have history
     env.record.clear()
@@ -258,3 +260,10 @@ def test_per_step_statistics_normalise_each_observation_with_itself_taken_in():
     assert np.allclose(tr.norm.mean, oracle.mean) and np.allclose(tr.norm.var, oracle.var)
     with pytest.raises(ValueError, match="obs_norm_update must be one of"):
         _trainer(6, obs_norm_update="episode")
+
+
+def test_a_run_configured_before_per_step_statistics_resumes_per_rollout():
+    old = PPOConfig(total_steps=256, num_envs=4, num_steps=64).to_dict()
+    del old["obs_norm_update"]  # a config.yaml written before the setting existed
+    assert PPOConfig.from_dict(old).obs_norm_update == "rollout"
+    assert PPOConfig().obs_norm_update == "step"  # the reference's, for new runs

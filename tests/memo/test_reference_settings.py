@@ -265,3 +265,24 @@ def test_a_spec_that_changes_only_the_transfer_shares_its_pretraining(tmp_path, 
         load_experiment(ROOT / "experiments/claw-4-to-5.yaml"), "cpu", runs / "claw-4-to-5" / "cpu"
     )
     assert not any("--log-std" in j.args for j in reference)  # the CLI's -1.0
+
+
+def test_observation_statistics_per_step_except_the_pretraining_kept_from_before(tmp_path):
+    """The reference's per-step statistics (the CLI's default) everywhere, but the claw's and the
+    hybrid's pretraining, made before, is planned as it ran: per rollout."""
+    from memo.experiments.plan import plan
+    from memo.experiments.spec import load_experiment
+
+    def mode(job):
+        return job.arg("--obs-norm-update") or "step"
+
+    for name, pretrain in [
+        ("centipede-6-to-24", "step"),
+        ("claw-4-to-5", "rollout"),
+        ("hybrid-6-to-10", "rollout"),
+    ]:
+        jobs = plan(load_experiment(ROOT / f"experiments/{name}.yaml"), "cpu", tmp_path / name / "cpu")
+        ppo_pretraining = [j for j in jobs if j.name.startswith("pretrain/") and j.args[0] == "train"]
+        transfers = [j for j in jobs if j.robot]
+        assert ppo_pretraining and {mode(j) for j in ppo_pretraining} == {pretrain}, name
+        assert transfers and {mode(j) for j in transfers} == {"step"}, name

@@ -366,6 +366,26 @@ def test_a_spec_that_cannot_be_planned_leaves_no_folder_behind(tmp_path):
     assert not root.exists()
 
 
+def test_done_runs_made_with_other_arguments_are_not_reused(tmp_path):
+    from dataclasses import replace
+
+    from memo.experiments.runner import check_unchanged
+
+    spec = load_experiment(_spec(tmp_path, "transfer_tasks: [locomotion-gap]\n"))
+    root = tmp_path / "runs"
+    jobs = plan(spec, "smoke", root)
+    job = next(j for j in jobs if j.robot)
+    _fake_run(root, job, [1.0, 2.0])
+    marker = root / job.name / DONE_MARKER
+    check_unchanged(root, jobs)  # a marker from before markers kept the command: trusted
+    elsewhere = tuple(a.replace(str(root), "/moved/runs") for a in job.args)  # same job, moved
+    marker.write_text(json.dumps({"name": job.name, "ok": True, "args": list(elsewhere)}))
+    check_unchanged(root, jobs)
+    edited = replace(job, args=(*job.args, "--lr", "0.001"))
+    with pytest.raises(RunError, match=r"(?s)1 finished runs .*adds `--lr 0.001`.*new --runs folder"):
+        check_unchanged(root, [edited])
+
+
 def test_status_counts_done_interrupted_and_new_per_method(tmp_path):
     from memo.experiments.status import experiment_status, status_lines
 
