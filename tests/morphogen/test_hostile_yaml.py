@@ -24,7 +24,10 @@ from morphogen.spec.loader import resolve_extends
 from morphogen.spec.safe_yaml import MAX_BYTES, MAX_DEPTH, MAX_NODES, read_yaml
 from morphogen.tasks import load_task
 
-TIME_LIMIT_S = 2.0  # per case; hypothesis' own deadline is off so that a busy machine cannot flake it
+# per case, in this process's CPU seconds: a wall-clock bound flaked with experiments holding both
+# cores (2.4 s wall for a normal build); a hang or a blow-up (billion laughs) takes far more CPU.
+# Hypothesis' own deadline is off for the same reason.
+TIME_LIMIT_S = 2.0
 HOSTILE = settings(
     max_examples=150,
     deadline=None,
@@ -49,14 +52,14 @@ def _one_line_each(error: SpecError | BuildError, *files: Path) -> None:
 
 def _outcome(path: Path, *also: Path) -> BuiltRobot | SpecError | BuildError:
     """build_file(path): a robot, or the error, checked to be one line per problem, in time."""
-    start = time.perf_counter()
+    start = time.process_time()
     try:
         result = build_file(path)
     except (SpecError, BuildError) as err:
         _one_line_each(err, path, *also)
         result = err
-    elapsed = time.perf_counter() - start
-    assert elapsed < TIME_LIMIT_S, f"{elapsed:.2f} s for {path.read_text()[:500]!r}"
+    elapsed = time.process_time() - start
+    assert elapsed < TIME_LIMIT_S, f"{elapsed:.2f} CPU s for {path.read_text()[:500]!r}"
     return result
 
 
@@ -233,10 +236,10 @@ def test_billion_laughs_fails_in_milliseconds_naming_the_file(tmp_path):
     path = tmp_path / "laughs.yaml"
     path.write_text(LAUGHS)
     assert len(LAUGHS) < 1200
-    start = time.perf_counter()
+    start = time.process_time()
     with pytest.raises(SpecError) as caught:
         load_robot(path)
-    assert time.perf_counter() - start < 0.5
+    assert time.process_time() - start < 0.5
     problem = _single(caught)
     assert problem.file == str(path) and problem.field == "a0"
     assert "anchors and aliases" in problem.message and "extends" in problem.message
@@ -245,12 +248,12 @@ def test_billion_laughs_fails_in_milliseconds_naming_the_file(tmp_path):
 def test_billion_laughs_in_task_and_experiment_files_too(tmp_path):
     path = tmp_path / "laughs.yaml"
     path.write_text(LAUGHS.replace("kind: centipede", "kind: locomotion"))
-    start = time.perf_counter()
+    start = time.process_time()
     with pytest.raises(SpecError, match="anchors and aliases .* not supported in task files"):
         load_task(path)
     with pytest.raises(RunError, match="anchors and aliases .* not supported in experiment specs") as caught:
         load_experiment(path)
-    assert time.perf_counter() - start < 1.0
+    assert time.process_time() - start < 1.0
     assert str(caught.value).count("\n") == 0 and str(caught.value).startswith(str(path))
 
 
@@ -294,10 +297,10 @@ def test_too_many_values_are_refused(tmp_path):
 def test_a_long_base_60_number_is_refused_fast(tmp_path):
     path = tmp_path / "sexagesimal.yaml"
     path.write_text("name: n\nkind: worm\nsegments: 1" + ":00" * 300_000 + "\n")
-    start = time.perf_counter()
+    start = time.process_time()
     with pytest.raises(SpecError) as caught:
         load_robot(path)
-    assert time.perf_counter() - start < 1.0
+    assert time.process_time() - start < 1.0
     assert _single(caught).field == "segments"
 
 
