@@ -63,11 +63,25 @@ def _comparable(args) -> list[str]:
     return [Path(a).name if os.path.isabs(a) else a for a in args]
 
 
-def changed_args(root: Path, job: Job) -> str | None:
-    """How a done job's recorded command differs from what the plan asks now (None: the same,
-    or a marker too old to record it)."""
-    marker = json.loads((job_dir(root, job) / DONE_MARKER).read_text())
-    recorded = marker.get("args")
+def _started_record(root: Path, job: Job) -> Path:
+    """Where the command a job was first started with is kept (a resume keeps its own settings,
+    whatever the plan asks now)."""
+    return Path(job.home or root) / ".commands" / f"{job.name.replace('/', '__')}.json"
+
+
+def _recorded_args(root: Path, job: Job, status: str) -> list[str] | None:
+    """The command a done job ran (its marker) or an interrupted one started with; None where
+    nothing was recorded (runs from before 2026-12-15)."""
+    if status == "done":
+        return json.loads((job_dir(root, job) / DONE_MARKER).read_text()).get("args")
+    record = _started_record(root, job)
+    return json.loads(record.read_text())["args"] if status == "interrupted" and record.is_file() else None
+
+
+def changed_args(root: Path, job: Job, status: str = "done") -> str | None:
+    """How a done (or interrupted) job's recorded command differs from what the plan asks now
+    (None: the same, or nothing recorded)."""
+    recorded = _recorded_args(root, job, status)
     if not recorded or _comparable(recorded) == _comparable(job.args):
         return None
     was, now = _comparable(recorded), _comparable(job.args)
@@ -82,14 +96,18 @@ def changed_args(root: Path, job: Job) -> str | None:
 
 
 def check_unchanged(root: Path, jobs: list[Job]) -> None:
-    """Refuse to reuse done runs made with other arguments than the plan's (an edited spec, a
-    changed default): their results would be read as the new settings'."""
-    changed = [(j, d) for j in jobs if job_status(root, j) == "done" and (d := changed_args(root, j))]
+    """Refuse to reuse done runs, or resume interrupted ones, made with other arguments than the
+    plan's (an edited spec, a changed default): their results would be read as the new settings'."""
+    changed = []
+    for job in jobs:
+        status = job_status(root, job)
+        if status in ("done", "interrupted") and (diff := changed_args(root, job, status)):
+            changed.append((job, status, diff))
     if changed:
-        lines = "\n".join(f"  {job_dir(root, j)}: {d}" for j, d in changed[:8])
+        lines = "\n".join(f"  {job_dir(root, j)} ({status}): {d}" for j, status, d in changed[:8])
         more = f"\n  ... and {len(changed) - 8} more" if len(changed) > 8 else ""
         raise RunError(
-            f"{len(changed)} finished runs were made with other arguments than the spec now plans:\n"
+            f"{len(changed)} runs were made with other arguments than the spec now plans:\n"
             f"{lines}{more}\nrun into a new --runs folder, or remove those runs to make them again"
         )
 
@@ -213,6 +231,9 @@ def run_job(job: Job, root: str, threads: int = 1, driver: tuple[str, int] | Non
         if status == "stillborn":  # start over: `memo` refuses to overwrite, and there is nothing to keep
             shutil.rmtree(home / job.name)
         resumed = status == "interrupted"
+        record = _started_record(Path(root), job)
+        if not resumed or not record.is_file():  # the command this run is made with, from its start
+            atomic_write_text(record, json.dumps({"args": list(job.args)}))
         log = home / "logs" / _log_name(job)
         result = _run_command(job, job.args, log, resumed, threads, driver)
         if result.ok and _alive(driver):  # an orphan's result is not trusted: the rerun redoes it

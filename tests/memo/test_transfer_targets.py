@@ -382,8 +382,28 @@ def test_done_runs_made_with_other_arguments_are_not_reused(tmp_path):
     marker.write_text(json.dumps({"name": job.name, "ok": True, "args": list(elsewhere)}))
     check_unchanged(root, jobs)
     edited = replace(job, args=(*job.args, "--lr", "0.001"))
-    with pytest.raises(RunError, match=r"(?s)1 finished runs .*adds `--lr 0.001`.*new --runs folder"):
+    with pytest.raises(
+        RunError, match=r"(?s)1 runs .*\(done\): the plan now adds `--lr 0.001`.*new --runs folder"
+    ):
         check_unchanged(root, [edited])
+
+
+def test_an_interrupted_run_is_not_resumed_under_other_arguments(tmp_path, monkeypatch):
+    from dataclasses import replace
+
+    from memo.experiments import runner
+
+    spec = load_experiment(_spec(tmp_path, "transfer_tasks: [locomotion-gap]\n"))
+    root = tmp_path / "runs"
+    job = next(j for j in plan(spec, "smoke", root) if j.robot)
+    monkeypatch.setattr(runner, "job_status", lambda root, job: "interrupted")  # a checkpoint, no marker
+    record = runner._started_record(root, job)
+    record.parent.mkdir(parents=True)
+    record.write_text(json.dumps({"args": list(job.args)}))
+    runner.check_unchanged(root, [job])
+    edited = replace(job, args=(*job.args, "--obs-norm-update", "rollout"))
+    with pytest.raises(RunError, match=r"\(interrupted\): the plan now adds `--obs-norm-update rollout`"):
+        runner.check_unchanged(root, [edited])
 
 
 def test_status_counts_done_interrupted_and_new_per_method(tmp_path):
