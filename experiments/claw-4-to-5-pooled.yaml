@@ -1,0 +1,21 @@
+# claw-4 -> claw-5 again, each modular transfer's normaliser starting from the source's module
+# statistics (pooled over the source's instances of each (type, slot), frozen with the modules;
+# the global part fresh: `--normalizer pooled`) instead of the reference's fresh statistics. A
+# diagnostic beside the main spec, not a retuned main row: one-seed-each probes had MeMo's three
+# seeds transfer with it (148.1 / 134.2 / 140.8) where fresh statistics did on two or none
+# (docs/MEMO.md, item 10). The pretraining is claw-4-to-5's; only the transfers differ.
+name: claw-4-to-5-pooled
+train_robot: ../robots/claw-4.yaml
+transfer_robots: [../robots/claw-5.yaml]
+task: grasp-cube
+methods: [memo, rl-mlp, rl-modular, memo-no-noise]
+seeds: [0, 1, 2]
+pretraining_from: claw-4-to-5.yaml
+# pretrain_obs_norm_update: rollout keeps the pretraining made before PPO took in observation
+# statistics step by step as the reference's VecNormalize does (2026-12-15); from scratch the two
+# modes learn alike (docs/MEMO.md, item 10). The transfers are the reference's: per step.
+settings: {transfer_normalizer: pooled, pretrain_obs_norm_update: rollout}
+scales:
+  smoke:   {expert_steps: 2048, imitation_iterations: 2, transfer_steps: 2048, num_envs: 4, rollout_steps: 64, minibatches: 4, imitation_steps: 64, validation_episodes: 4}
+  cpu:     {expert_steps: 1000000, imitation_iterations: 30, transfer_steps: 300000, num_envs: 16, rollout_steps: 100, transfer_rollout_steps: 100, minibatches: 32}
+  paper:   {expert_steps: 8000000, imitation_iterations: 175, transfer_steps: 4000000, num_envs: 16, rollout_steps: 100, transfer_rollout_steps: 100}
