@@ -17,7 +17,7 @@ pairs=(experiments/centipede-6-to-12.yaml experiments/worm-6-to-10.yaml experime
 further=(experiments/centipede-6-to-24.yaml experiments/centipede-6-to-4.yaml experiments/centipede-6-to-12-broken.yaml
          experiments/claw-4-to-3.yaml experiments/centipede-6-task-transfer.yaml experiments/claw-4-cube-to-sphere.yaml
          experiments/claw-4-to-5-log-std-0.yaml experiments/claw-4-to-3-log-std-0.yaml
-         experiments/claw-4-cube-to-sphere-log-std-0.yaml
+         experiments/claw-4-cube-to-sphere-log-std-0.yaml experiments/claw-4-to-5-pooled.yaml
          experiments/ref-hybrid-6-to-10.yaml experiments/ref-worm-6-to-10.yaml)
 echo "== $(date -u +%FT%TZ) ${#pairs[@]} pairs -> $runs"
 .venv/bin/memo experiment run "${pairs[@]}" --scale cpu --runs "$runs"
