@@ -3,11 +3,11 @@
 # every spec; rerun to resume (`memo experiment run` reuses finished jobs and resumes interrupted
 # ones).
 #   [MEMO_RUNS=DIR] experiments/run_matrix.sh
-# Runs go to $MEMO_RUNS/<experiment>/cpu (default runs/experiments), the overview to
+# Runs go to $MEMO_RUNS/<experiment>/cpu (default experiments/runs, committed: docs/EXPERIMENTS.md), the overview to
 # $MEMO_RUNS/OVERVIEW.md. `benchmarks/matrix_cost.py --runs $MEMO_RUNS` says what is left.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-runs=${MEMO_RUNS:-runs/experiments}
+runs=${MEMO_RUNS:-experiments/runs}
 # First the four pairs (whose pretraining the others reuse) and the swimmer, spec by spec, each
 # method by method: a pair's comparison and ablations are complete before the next pair starts.
 pairs=(experiments/centipede-6-to-12.yaml experiments/worm-6-to-10.yaml experiments/hybrid-6-to-10.yaml

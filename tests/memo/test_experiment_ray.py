@@ -159,7 +159,28 @@ def _wait_for_no_jobs(root: Path, timeout: float = 30) -> None:
     _wait_for_no_processes(str(root), timeout)
 
 
+def _kept_by_the_repository(root: Path, work: Path) -> Path:
+    """`root` as a clone of the repository gets it back: committed under experiments/runs/'s
+    .gitignore (applied by git itself), then cloned elsewhere. A machine here does not outlive
+    its session, so the matrix's runs, interrupted ones too, travel between sessions this way."""
+    repo, clone = work / "repo", work / "clone"
+    shutil.copytree(root, repo / root.name)
+    shutil.copy(ROOT / "experiments" / "runs" / ".gitignore", repo / ".gitignore")
+    git = ["git", "-c", "user.name=test", "-c", "user.email=test@example.invalid", "-C", str(repo)]
+    for args in (["init", "-q"], ["add", "-A"], ["commit", "-qm", "runs"]):
+        subprocess.run([*git, *args], check=True, capture_output=True)
+    subprocess.run(["git", "clone", "-q", str(repo), str(clone)], check=True, capture_output=True)
+    kept = clone / root.name
+    assert list(root.rglob("tb/*")) and not list(kept.rglob("tb/*")), "the .gitignore kept TensorBoard logs"
+    assert {p.relative_to(root) for p in root.rglob("latest.pt")} == {
+        p.relative_to(kept) for p in kept.rglob("latest.pt")
+    }
+    return kept
+
+
 def test_killed_experiment_resumes_to_the_same_table(tiny, uninterrupted, ray_temp_dir):
+    """Killed mid-transfer, passed through the repository as the matrix's runs are between
+    sessions (only what experiments/runs/.gitignore keeps, in another folder), then resumed."""
     work, spec = tiny
     root = work / "interrupted"
     proc = _memo(
@@ -177,6 +198,7 @@ def test_killed_experiment_resumes_to_the_same_table(tiny, uninterrupted, ray_te
     )
     _kill_when_a_transfer_is_half_done(proc, root)
     _wait_for_no_jobs(root)
+    root = _kept_by_the_repository(root, work)
     out = _run(spec, root, work)
     ran, reused = map(int, re.search(r"(\d+) jobs run, (\d+) reused", out).groups())
     # each seed: expert, imitation, two transfers; finished jobs reused, the rest resumed or started
