@@ -20,25 +20,30 @@ class RunningNorm:
         self.count = np.full(dim, 1e-4)
         self.update_mask = np.ones(dim, dtype=bool)
         self.clip, self.eps = clip, eps
+        # The float32 statistics the observations are normalised with (mean, 1 / std), kept in
+        # place so that a rollout's normaliser always reads the current ones; rebuilt from the
+        # float64 ones when `_cache` is None (after a direct write to mean / var).
+        self._mean32, self._inv32 = np.zeros(dim, np.float32), np.ones(dim, np.float32)
         self._cache: tuple[torch.Tensor, torch.Tensor] | None = None
 
     def update(self, x: np.ndarray) -> None:
-        """x [N, dim]: parallel (Chan et al.) merge of the batch moments into the running ones."""
+        """x [N, dim]: parallel (Chan et al.) merge of the batch moments into the running ones,
+        and the float32 statistics refreshed: one compiled pass, since with per-step statistics
+        (the reference's) it runs after every env step (~12 numpy calls before: ~4% of a
+        rollout's time)."""
         n = x.shape[0]
-        b_mean, b_var = _column_moments(np.ascontiguousarray(x).reshape(n, -1))
-        delta = b_mean - self.mean
-        tot = self.count + n
-        new_mean = self.mean + delta * n / tot
-        m2 = self.var * self.count + b_var * n + delta**2 * self.count * n / tot
-        m = self.update_mask
-        self.mean[m], self.var[m], self.count[m] = new_mean[m], (m2 / tot)[m], tot[m]
-        self._cache = None
+        _merge_batch(
+            np.ascontiguousarray(x).reshape(n, -1), self.mean, self.var, self.count, self.update_mask,
+            self.eps, self._mean32, self._inv32,
+        )  # fmt: skip
+        self._cache = (torch.from_numpy(self._mean32), torch.from_numpy(self._inv32))
 
     def _tensors(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """Views of the float32 statistics (rebuilt first after a direct write to the float64 ones)."""
         if self._cache is None:
-            mean = torch.as_tensor(self.mean, dtype=torch.float32)
-            inv = torch.as_tensor(1.0 / np.sqrt(self.var + self.eps), dtype=torch.float32)
-            self._cache = (mean, inv)
+            self._mean32[:] = self.mean
+            self._inv32[:] = 1.0 / np.sqrt(self.var + self.eps)
+            self._cache = (torch.from_numpy(self._mean32), torch.from_numpy(self._inv32))
         return self._cache
 
     def __call__(self, x: torch.Tensor, out: torch.Tensor | None = None) -> torch.Tensor:
@@ -49,7 +54,8 @@ class RunningNorm:
 
     def rollout_normalizer(self):
         """`fn(x, raw_out, out)`: copies float32 numpy rows x into raw_out and writes `self(x)`
-        into out, with the statistics as they are now (PPO asks for a new one whenever they change).
+        into out, with the statistics as they are when it is called (`update` writes them in
+        place; after a direct write to mean / var, ask for a new one).
 
         The same float32 operations as __call__ (subtract, multiply, clip) in one compiled
         loop instead of a copy and three torch dispatches: the rollout does this once per env
@@ -130,6 +136,24 @@ def _column_moments(x):
             dev = x[i, j] - mean[j]
             var[j] += dev * dev
     return mean, var / n
+
+
+@njit(cache=True, nogil=True)
+def _merge_batch(x, mean, var, count, mask, eps, mean32, inv32):
+    """RunningNorm.update's merge, in place: the numpy expressions it replaced, term for term and
+    in their order (so the statistics are the same to the bit), for the columns in `mask`; then
+    every column's float32 mean and 1 / sqrt(var + eps), as torch's float32 cast rounds them."""
+    n = x.shape[0]
+    b_mean, b_var = _column_moments(x)
+    for j in range(mean.shape[0]):
+        if mask[j]:
+            delta = b_mean[j] - mean[j]
+            tot = count[j] + n
+            new_mean = mean[j] + delta * n / tot
+            m2 = var[j] * count[j] + b_var[j] * n + delta * delta * count[j] * n / tot
+            mean[j], var[j], count[j] = new_mean, m2 / tot, tot
+        mean32[j] = np.float32(mean[j])
+        inv32[j] = np.float32(1.0 / np.sqrt(var[j] + eps))
 
 
 @njit(cache=True, nogil=True)

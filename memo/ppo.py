@@ -530,8 +530,7 @@ class PPO:
                 _sample_actions(means_np[t], std, noise[t], actions_np[t], raw["clipped"])
                 self.obs, reward, term, trunc, info = env.step(raw["clipped"])
                 if per_step:  # the next step's observation is normalised with itself taken in
-                    self.norm.update(self.obs)
-                    normalize = self._rollout_normalizer()
+                    self.norm.update(self.obs)  # in place: `normalize` reads the new statistics
                 # What the rewards need (scaling, episode sums, truncation bootstraps) waits
                 # for the end of the rollout: none of it changes the next action.
                 eval_reward = info.get("eval_return_term", reward)

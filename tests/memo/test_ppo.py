@@ -6,7 +6,7 @@ import torch
 from fake_env import FakeEnv
 
 from memo.networks import PolicyConfig, build_policy
-from memo.normalize import RunningNorm
+from memo.normalize import RunningNorm, _column_moments
 from memo.ppo import (
     PPO,
     STAT_NAMES,
@@ -260,6 +260,39 @@ def test_per_step_statistics_normalise_each_observation_with_itself_taken_in():
     assert np.allclose(tr.norm.mean, oracle.mean) and np.allclose(tr.norm.var, oracle.var)
     with pytest.raises(ValueError, match="obs_norm_update must be one of"):
         _trainer(6, obs_norm_update="episode")
+
+
+def _numpy_update(norm: RunningNorm, x: np.ndarray) -> None:
+    """RunningNorm.update as it was before its merge was compiled: numpy expressions."""
+    n = x.shape[0]
+    b_mean, b_var = _column_moments(x)
+    delta, tot = b_mean - norm.mean, norm.count + n
+    new_mean = norm.mean + delta * n / tot
+    m2 = norm.var * norm.count + b_var * n + delta**2 * norm.count * n / tot
+    m = norm.update_mask
+    norm.mean[m], norm.var[m], norm.count[m] = new_mean[m], (m2 / tot)[m], tot[m]
+
+
+def test_compiled_statistics_merge_equals_the_numpy_formulas_to_the_bit():
+    rng = np.random.default_rng(0)
+    fast, slow = RunningNorm(7), RunningNorm(7)
+    for norm in (fast, slow):
+        norm.update_mask[[1, 4]] = False  # frozen columns (a transfer's module inputs) stay put
+    normalize = fast.rollout_normalizer()  # made once: it reads the statistics update writes
+    for step in range(200):
+        x = (rng.normal(size=(int(rng.integers(1, 33)), 7)) * [1, 5, 0.1, 100, 1, 3, 1e-3]).astype(np.float32)
+        fast.update(x)
+        _numpy_update(slow, x)
+        slow._cache = None
+        raw, out = np.empty_like(x), np.empty_like(x)
+        normalize(x, raw, out)
+        expected = slow(torch.from_numpy(x)).numpy()
+        assert np.array_equal(out, expected) and np.array_equal(
+            fast(torch.from_numpy(x)).numpy(), expected
+        ), step
+    for key in ("mean", "var", "count"):
+        assert np.array_equal(getattr(fast, key), getattr(slow, key)), key
+    assert fast.count[1] == fast.count[4] == 1e-4 and fast.mean[1] == 0.0
 
 
 def test_a_run_configured_before_per_step_statistics_resumes_per_rollout():
