@@ -10,10 +10,7 @@ task: grasp-cube
 methods: [memo, rl-mlp, rl-modular]
 seeds: [0, 1, 2]
 pretraining_from: claw-4-to-5.yaml
-# pretrain_obs_norm_update: rollout keeps the pretraining made before PPO took in observation
-# statistics step by step as the reference's VecNormalize does (2026-12-15); from scratch the two
-# modes learn alike (docs/MEMO.md, item 10). The transfers are the reference's: per step.
-settings: {transfer_log_std_init: 0.0, pretrain_obs_norm_update: rollout}
+settings: {transfer_log_std_init: 0.0}
 scales:
   smoke:   {expert_steps: 2048, imitation_iterations: 2, transfer_steps: 2048, num_envs: 4, rollout_steps: 64, minibatches: 4, imitation_steps: 64, validation_episodes: 4}
   cpu:     {expert_steps: 1000000, imitation_iterations: 30, transfer_steps: 300000, num_envs: 16, rollout_steps: 100, transfer_rollout_steps: 100, minibatches: 32}

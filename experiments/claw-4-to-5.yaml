@@ -5,10 +5,8 @@ transfer_robots: [../robots/claw-5.yaml]
 task: grasp-cube
 methods: [memo, rl-mlp, rl-modular, memo-no-noise, memo-l1, memo-jacobian, rl-modular-noise]
 seeds: [0, 1, 2]
-# pretrain_obs_norm_update: rollout keeps the pretraining made before PPO took in observation
-# statistics step by step as the reference's VecNormalize does (2026-12-15); from scratch the two
-# modes learn alike (docs/MEMO.md, item 10). The transfers are the reference's: per step.
-settings: {pretrain_obs_norm_update: rollout}
+# As the reference: observation statistics taken in every step (docs/MEMO.md, item 10) and each
+# joint's pose at rest, a constant (the task's default local frame "rest", item 11).
 scales:
   smoke:   {expert_steps: 2048, imitation_iterations: 2, transfer_steps: 2048, num_envs: 4, rollout_steps: 64, minibatches: 4, imitation_steps: 64, validation_episodes: 4}
   # cpu: the reference's PPO settings (32 minibatches, its transfer rollouts) at budgets for 2 cores

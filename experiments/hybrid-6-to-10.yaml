@@ -5,10 +5,6 @@ transfer_robots: [../robots/hybrid-10.yaml]
 task: locomotion-frozen
 methods: [memo, rl-mlp, rl-modular, memo-no-noise, memo-l1, memo-jacobian, rl-modular-noise]
 seeds: [0, 1, 2]
-# pretrain_obs_norm_update: rollout keeps the pretraining made before PPO took in observation
-# statistics step by step as the reference's VecNormalize does (2026-12-15); from scratch the two
-# modes learn alike (docs/MEMO.md, item 10). The transfers are the reference's: per step.
-settings: {pretrain_obs_norm_update: rollout}
 scales:
   smoke:   {expert_steps: 2048, imitation_iterations: 2, transfer_steps: 2048, num_envs: 4, rollout_steps: 64, minibatches: 4, imitation_steps: 64, validation_episodes: 4}
   # cpu: the reference's PPO settings (32 minibatches, its transfer rollouts) at budgets for 2 cores

@@ -73,9 +73,10 @@ def make_env(robot, task: str, num_envs: int, seed: int, options: dict | None = 
 
 
 # Per task kind, the reference code's settings where they differ. Grasping (rl_DiffHand): D =
-# 64, imitation lr 7e-3, batch 512; each joint's rotation relative to its module's first body
-# (the "AllRel" envs); its command lines pass the run's own length as --num-env-steps, so the lr
-# decays to 0 within each run (lr_horizon 0). Locomotion (rl_RoboGrammar): D = 128, 2e-3, 1024;
+# 64, imitation lr 7e-3, batch 512; each joint's pose as its "AllRel" envs observe it when they
+# run: DiffHand's get_ori() gives the joints' initial transforms, so the pose entries are
+# constants ("rest"; docs/MEMO.md, item 11); its command lines pass the run's own length as
+# --num-env-steps, so the lr decays to 0 within each run (lr_horizon 0). Locomotion (rl_RoboGrammar): D = 128, 2e-3, 1024;
 # world rotations; the lr decays over the default 8M-step horizon, whatever the run's length.
 TASK_DEFAULTS = {
     "locomotion": {
@@ -89,7 +90,7 @@ TASK_DEFAULTS = {
         "master_dim": 64,
         "imitation_lr": 7e-3,
         "imitation_batch": 512,
-        "local_frame": "module-relative",
+        "local_frame": "rest",
         "lr_horizon": 0,
     },
 }

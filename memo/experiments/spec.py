@@ -78,7 +78,7 @@ class Settings(_Strict):
     critic_input: Literal["full", "global"] | None = None  # what the modular critic reads
     # joint local obs frame; the reference's (its value None) is the task's: module-relative for
     # grasping, module for locomotion (memo.envs.TASK_DEFAULTS)
-    local_frame: Literal["module", "module-relative", "root"] | None = None
+    local_frame: Literal["module", "module-relative", "root", "rest"] | None = None
     transfer_log_std: Literal["learned", "fixed"] | None = None
     # the transfer's initial action log-std; the reference's (None) is the CLI's -1.0
     transfer_log_std_init: float | None = None

@@ -123,6 +123,7 @@ class BatchedEnv:
         )
         self.obs_dim, self.act_dim = self.observation_structure.size, len(self.idx.actuator)
         self.home = self.model.key("home").id
+        self._rest_pose = self._pose_at_rest()
         slide = self.model.jnt_type[self.model.dof_jntid[self.idx.joint_dof]] == mujoco.mjtJoint.mjJNT_SLIDE
         # A reset adds uniform(-1, 1) * reset_noise_scale to each partition joint's qpos.
         self.reset_noise_scale = np.where(slide, SLIDE_NOISE_SCALE, 1.0) * task.reset_noise
@@ -283,6 +284,21 @@ class BatchedEnv:
         self._warnings_seen[ids] = kernels.warning_counts(self.batch.warning, _BAD_WARNINGS, ids)
         self.steps[ids] = 0
 
+    def _pose_at_rest(self) -> np.ndarray:
+        """[n_joints, 12]: each joint's "module-relative" pose at the home keyframe, without reset
+        noise (what local_frame "rest" observes every step)."""
+        data, idx = mujoco.MjData(self.model), self.idx
+        mujoco.mj_resetDataKeyframe(self.model, data, self.home)
+        mujoco.mj_kinematics(self.model, data)
+        joints = len(idx.joint_body)
+        local = np.zeros((1, joints, LOCAL_DIM))
+        kernels.joint_observations(
+            data.qpos[None], data.qvel[None], data.xpos[None], data.xmat[None], idx.root_body, idx.joint_body,
+            idx.module_first_body, idx.joint_qpos, idx.joint_dof, kernels.FRAME_MODULE_RELATIVE, False,
+            np.zeros((joints, 12)), local,
+        )  # fmt: skip
+        return np.ascontiguousarray(local[0, :, 2:])
+
     def _observe(self, with_global: bool = True) -> np.ndarray:
         """float32 [N, obs_dim]: global part then each joint's 14-dim local part."""
         sim, idx = self.sim, self.idx
@@ -291,7 +307,7 @@ class BatchedEnv:
         kernels.joint_observations(
             sim.qpos, sim.qvel, sim.xpos, sim.xmat, idx.root_body, idx.joint_body, idx.module_first_body,
             idx.joint_qpos, idx.joint_dof, self._frame, self.options.drop_joint_velocities,
-            self._local_out,
+            self._rest_pose, self._local_out,
         )  # fmt: skip
         if self.options.obs_noise_std > 0:
             noise = np.stack([r.standard_normal(self.obs_dim) for r in self.rngs])

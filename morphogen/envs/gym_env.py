@@ -22,7 +22,7 @@ _DOC_OBS = """
     | --- | --- | --- |
     | global, walkers | root rotation matrix (row-major), root linear velocity (root frame), root angular velocity (root frame), root height z | 9 + 3 + 3 + 1 = 16 |
     | global, claws | palm position, palm rotation, palm linear velocity, object position, object linear velocity, object - palm (world frame) | 3 + 9 + 3 + 3 + 3 + 3 = 24 |
-    | local, per joint | joint angle, joint velocity (0 with drop_joint_velocities), joint body pose; local_frame="module" (default): body rotation, world frame (9), first joint of its module's body minus this body, world frame (3); local_frame="module-relative": body rotation relative to that first body (9), the same position (3); local_frame="root": body rotation relative to root (9), body position relative to root, root frame (3) | 14 |
+    | local, per joint | joint angle, joint velocity (0 with drop_joint_velocities), joint body pose; local_frame="module" (default): body rotation, world frame (9), first joint of its module's body minus this body, world frame (3); local_frame="module-relative": body rotation relative to that first body (9), the same position (3); local_frame="root": body rotation relative to root (9), body position relative to root, root frame (3); local_frame="rest": the "module-relative" pose at the home keyframe, constant (12) | 14 |
 
     ## Action space
     `Box(-1, 1, (n_actuators,), float32)`, one per actuator in partition order. Locomotion (and

@@ -50,17 +50,17 @@ def set_relative_controls(action, qpos, ctrl, actuator, joint_qpos, ctrl_lo, ctr
 
 
 # joint_observations' frames (EnvOptions.local_frame, by position in options.LOCAL_FRAMES)
-FRAME_MODULE, FRAME_MODULE_RELATIVE, FRAME_ROOT = 0, 1, 2
+FRAME_MODULE, FRAME_MODULE_RELATIVE, FRAME_ROOT, FRAME_REST = 0, 1, 2, 3
 
 
 @njit(cache=True, nogil=True)
 def joint_observations(
     qpos, qvel, xpos, xmat, root, joint_body, module_first_body, joint_qpos, joint_dof, frame,
-    drop_velocity, out,
+    drop_velocity, rest_pose, out,
 ):  # fmt: skip
     """Each joint's 14-dim local part, into out [N, n_joints, 14], for the body b the joint moves:
 
-    angle, velocity (0 when drop_velocity), then its pose, in one of three frames (`frame`):
+    angle, velocity (0 when drop_velocity), then its pose, in one of four frames (`frame`):
 
     - FRAME_MODULE (the MeMo reference code's for locomotion, get_full_robot_state_modules):
       R_b (9, row-major: xmat as is, world frame) and p_f - p_b (3, world frame), f =
@@ -71,6 +71,10 @@ def joint_observations(
       wherever and however it is mounted) and p_f - p_b (3, world frame) as above.
     - FRAME_ROOT: R_root^T R_b (9, row-major) and R_root^T (p_b - p_root) (3).
       module_first_body is not read.
+    - FRAME_REST (the reference's grasping envs as they run: DiffHand's get_ori() returns each
+      joint's initial transform, which no step changes): rest_pose[j] (12), the pose
+      FRAME_MODULE_RELATIVE gives at the rest configuration, the same every step.
+      rest_pose is read in this frame only.
     """
     n, joints = out.shape[0], out.shape[1]
     for i in range(n):
@@ -79,6 +83,10 @@ def joint_observations(
             o = out[i, j]
             o[0] = qpos[i, joint_qpos[j]]
             o[1] = 0.0 if drop_velocity else qvel[i, joint_dof[j]]
+            if frame == FRAME_REST:
+                for k in range(12):
+                    o[2 + k] = rest_pose[j, k]
+                continue
             if frame == FRAME_MODULE:
                 for k in range(9):
                     o[2 + k] = xmat[i, b, k]

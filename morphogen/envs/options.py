@@ -11,7 +11,7 @@ import mujoco
 import numpy as np
 
 # The frames EnvOptions.local_frame may name (in kernels.FRAME_*'s order); the first is the default.
-LOCAL_FRAMES = ("module", "module-relative", "root")
+LOCAL_FRAMES = ("module", "module-relative", "root", "rest")
 
 
 @dataclass(frozen=True)
@@ -26,10 +26,12 @@ class EnvOptions:
     local_frame:            frame of each joint's local body pose (see LOCAL_FRAMES):
                             "module" (the MeMo reference code's for locomotion): the body's world
                             rotation and its position relative to its module's first joint's
-                            body, world frame; "module-relative" (the reference's for grasping):
-                            the rotation relative to that body too, the same position;
+                            body, world frame; "module-relative" (the reference's grasping code
+                            as written): the rotation relative to that body too, the same position;
                             "root" (this project's earlier one): both relative to the root body,
-                            in the root frame.
+                            in the root frame; "rest" (the reference's grasping envs as they
+                            run): the "module-relative" pose at the rest configuration (the
+                            home keyframe), the same every step: only angle and velocity move.
     """
 
     obs_noise_std: float = 0.0
@@ -50,8 +52,9 @@ class EnvOptions:
             raise ValueError(
                 f"local_frame must be one of {list(LOCAL_FRAMES)} ('module': the MeMo reference's for "
                 f"locomotion, position relative to the module's first body, world rotation; "
-                f"'module-relative': the reference's for grasping, rotation relative to that body "
-                f"too; 'root': relative to the root body), got {self.local_frame!r}"
+                f"'module-relative': rotation relative to that body too (the reference's grasping "
+                f"code as written); 'root': relative to the root body; 'rest': the 'module-relative' pose at rest, "
+                f"constant, as the reference's grasping envs run), got {self.local_frame!r}"
             )
         object.__setattr__(self, "broken_joints", tuple(self.broken_joints))
 

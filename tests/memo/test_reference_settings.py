@@ -211,9 +211,10 @@ def test_the_structure_gives_every_index_the_policy_uses():
 
 
 def test_grasping_runs_take_the_reference_grasping_frame_and_lr_decay(tmp_path):
-    """The reference's grasping envs read each joint's rotation relative to its module's first
-    body, and its claw commands decay the lr to 0 within each run; locomotion keeps the world
-    rotation and the 8M-step horizon. `memo train` records the task's values when none is given."""
+    """The reference's grasping envs observe each joint's pose at rest (DiffHand's get_ori():
+    the joints' initial transforms), and its claw commands decay the lr to 0 within each run;
+    locomotion keeps the live world rotation and the 8M-step horizon. `memo train` records the
+    task's values when none is given."""
     import yaml
     from typer.testing import CliRunner
 
@@ -221,7 +222,7 @@ def test_grasping_runs_take_the_reference_grasping_frame_and_lr_decay(tmp_path):
 
     tiny = ["--steps", "64", "--num-envs", "2", "--num-steps", "32", "--minibatches", "2", "--quiet"]
     for robot, task, frame, horizon in [
-        ("claw-4", "grasp-cube", "module-relative", None),
+        ("claw-4", "grasp-cube", "rest", None),
         ("centipede-6", "locomotion-frozen", "module", 8_000_000),
     ]:
         out = tmp_path / robot
@@ -237,7 +238,7 @@ def test_the_claw_experiments_plan_the_grasping_frame(tmp_path):
     from memo.experiments.plan import plan
     from memo.experiments.spec import load_experiment
 
-    for name, frame in [("claw-4-to-5", "module-relative"), ("centipede-6-to-12", "module")]:
+    for name, frame in [("claw-4-to-5", "rest"), ("centipede-6-to-12", "module")]:
         jobs = plan(load_experiment(ROOT / f"experiments/{name}.yaml"), "cpu", tmp_path / name)
         trained = [j for j in jobs if j.args[0] == "train"]  # experts, RL (Modular), RL (MLP)
         assert trained and all(j.args[j.args.index("--local-frame") + 1] == frame for j in trained)
@@ -267,22 +268,34 @@ def test_a_spec_that_changes_only_the_transfer_shares_its_pretraining(tmp_path, 
     assert not any("--log-std" in j.args for j in reference)  # the CLI's -1.0
 
 
-def test_observation_statistics_per_step_except_the_pretraining_kept_from_before(tmp_path):
-    """The reference's per-step statistics (the CLI's default) everywhere, but the claw's and the
-    hybrid's pretraining, made before, is planned as it ran: per rollout."""
+def test_observation_statistics_per_step_unless_a_spec_keeps_pretraining_per_rollout(tmp_path):
+    """The reference's per-step statistics (the CLI's default) in every shipped spec's stages;
+    `pretrain_obs_norm_update: rollout` plans a spec's pretraining as it ran before 2026-12-15
+    (per rollout), its transfers still per step."""
     from memo.experiments.plan import plan
     from memo.experiments.spec import load_experiment
 
     def mode(job):
         return job.arg("--obs-norm-update") or "step"
 
-    for name, pretrain in [
-        ("centipede-6-to-24", "step"),
-        ("claw-4-to-5", "rollout"),
-        ("hybrid-6-to-10", "rollout"),
+    kept = tmp_path / "claw-4-to-5-kept.yaml"
+    text = (
+        (ROOT / "experiments/claw-4-to-5.yaml")
+        .read_text()
+        .replace("name: claw-4-to-5", "name: claw-4-to-5-kept")
+    )
+    kept.write_text(
+        text.replace("../robots/", f"{ROOT}/robots/") + "settings: {pretrain_obs_norm_update: rollout}\n"
+    )
+    for path, pretrain in [
+        (ROOT / "experiments/centipede-6-to-24.yaml", "step"),
+        (ROOT / "experiments/claw-4-to-5.yaml", "step"),
+        (ROOT / "experiments/hybrid-6-to-10.yaml", "step"),
+        (kept, "rollout"),
     ]:
-        jobs = plan(load_experiment(ROOT / f"experiments/{name}.yaml"), "cpu", tmp_path / name / "cpu")
+        spec = load_experiment(path)
+        jobs = plan(spec, "cpu", tmp_path / spec.name / "cpu")
         ppo_pretraining = [j for j in jobs if j.name.startswith("pretrain/") and j.args[0] == "train"]
         transfers = [j for j in jobs if j.robot]
-        assert ppo_pretraining and {mode(j) for j in ppo_pretraining} == {pretrain}, name
-        assert transfers and {mode(j) for j in transfers} == {"step"}, name
+        assert ppo_pretraining and {mode(j) for j in ppo_pretraining} == {pretrain}, path
+        assert transfers and {mode(j) for j in transfers} == {"step"}, path

@@ -204,7 +204,8 @@ def test_unknown_broken_joint_and_option_are_errors():
 
 def test_unknown_local_frame_is_an_error_naming_the_valid_ones():
     with pytest.raises(
-        ValueError, match=r"local_frame must be one of \['module', 'module-relative', 'root'\].*'world'"
+        ValueError,
+        match=r"local_frame must be one of \['module', 'module-relative', 'root', 'rest'\].*'world'",
     ):
         make_env(built("centipede-6"), num_envs=1, local_frame="world")
     assert EnvOptions().local_frame == "module"

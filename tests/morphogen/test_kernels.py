@@ -74,10 +74,22 @@ def _expected_local_module_relative(env, d: mujoco.MjData) -> np.ndarray:
     return rows
 
 
+def _expected_local_rest(env, d: mujoco.MjData) -> np.ndarray:
+    """local_frame="rest" (the reference's grasping envs as they run): angle and velocity now,
+    the pose module-relative at the home keyframe, whatever the state."""
+    home = mujoco.MjData(env.model)
+    mujoco.mj_resetDataKeyframe(env.model, home, env.model.key("home").id)
+    mujoco.mj_kinematics(env.model, home)
+    rows = _expected_local_module_relative(env, d)
+    rows[:, 2:] = _expected_local_module_relative(env, home)[:, 2:]
+    return rows
+
+
 EXPECTED_LOCAL = {
     "module": _expected_local_module,
     "module-relative": _expected_local_module_relative,
     "root": _expected_local_root,
+    "rest": _expected_local_rest,
 }
 FRAMES = list(EXPECTED_LOCAL)
 
