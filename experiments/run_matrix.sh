@@ -8,8 +8,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=${MEMO_RUNS:-experiments/runs}
-# First the four pairs (whose pretraining the others reuse) and the swimmer, spec by spec, each
-# method by method: a pair's comparison and ablations are complete before the next pair starts.
+# First the four pairs (whose pretraining the others reuse) and the swimmer, method by method
+# across them: every pair's main comparison (MeMo, RL (MLP), RL (Modular), no noise) before any
+# pair's further ablations, since a session here ends after 2-3 hours and the next resumes.
 pairs=(experiments/centipede-6-to-12.yaml experiments/worm-6-to-10.yaml experiments/hybrid-6-to-10.yaml
        experiments/claw-4-to-5.yaml experiments/swimmer-6-to-12.yaml)
 # Then the further transfers method by method across them: every spec's MeMo, RL (MLP) and
@@ -20,7 +21,7 @@ further=(experiments/centipede-6-to-24.yaml experiments/centipede-6-to-4.yaml ex
          experiments/claw-4-cube-to-sphere-log-std-0.yaml experiments/claw-4-to-5-pooled.yaml
          experiments/ref-hybrid-6-to-10.yaml experiments/ref-worm-6-to-10.yaml)
 echo "== $(date -u +%FT%TZ) ${#pairs[@]} pairs -> $runs"
-.venv/bin/memo experiment run "${pairs[@]}" --scale cpu --runs "$runs"
+.venv/bin/memo experiment run "${pairs[@]}" --scale cpu --runs "$runs" --order method
 echo "== $(date -u +%FT%TZ) ${#further[@]} further specs, method by method -> $runs"
 .venv/bin/memo experiment run "${further[@]}" --scale cpu --runs "$runs" --order method
 .venv/bin/memo experiment report "${pairs[@]}" "${further[@]}" --scale cpu --runs "$runs" > /dev/null

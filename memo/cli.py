@@ -70,8 +70,14 @@ def _net(
     _check_choice("--critic-input", critic_input, INPUT_CHOICES)
     if not (master_noise >= 0 and math.isfinite(master_noise)):
         raise RunError(f"--master-noise must be a finite number >= 0, got {master_noise}")
+    try:
+        layers = None if hidden == "reference" else tuple(int(h) for h in hidden.split(","))
+    except ValueError:
+        raise RunError(
+            f"--hidden must be 'reference' or comma-separated widths such as 64,64, got {hidden!r}"
+        ) from None
     return NetConfig(
-        hidden=tuple(int(h) for h in hidden.split(",")),
+        hidden=layers,
         master_dim=master_dim,
         master_input=master_input,
         critic_input=critic_input,
@@ -156,7 +162,11 @@ def train(
     value_clip: bool = VALUE_CLIP,
     adv_norm: str = ADV_NORM,
     obs_norm_update: str = OBS_NORM_UPDATE,
-    hidden: str = typer.Option("64,64", help="MLP policy/critic layers"),
+    hidden: str = typer.Option(
+        "reference",
+        help="mlp: 'reference' (obs -> D -> L x D -> actions, critic D x D: the reference's expert, "
+        "docs/MEMO.md item 12) or the actor's and critic's widths, e.g. 64,64 (the earlier default)",
+    ),
     master_dim: int = typer.Option(None, help="modular: master width D (default: 128 locomotion, 64 grasp)"),
     master_input: str = MASTER_INPUT,
     critic_input: str = CRITIC_INPUT,

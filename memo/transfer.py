@@ -225,6 +225,7 @@ def transfer(
     else:
         cfg = cfg or TransferConfig()
         net = NetConfig(
+            hidden=src_cfg.hidden,  # the graph kinds' critic as the source's (the modular's: D x D)
             master_dim=src_cfg.master_dim,
             module_hidden=src_cfg.module_hidden,
             log_std_init=cfg.log_std,

@@ -80,6 +80,12 @@ def _ppo_args(
     return args
 
 
+def _mlp_args(settings: dict) -> list[str]:
+    """`memo train`'s --hidden, given even when it is the CLI's default ("reference"): a run
+    whose command gave none was made when the default was 64,64, and is never reused for this."""
+    return ["--hidden", settings["mlp_hidden"]]
+
+
 def local_frame(settings: dict, task: str) -> str:
     """The variant's joint local frame: its own, else the reference's for the task's kind."""
     from memo.envs import task_defaults
@@ -150,7 +156,8 @@ class _Planner:
         if any(m in IMITATION_ABLATION for m in spec.methods):
             ppo = _ppo_args(b, b.expert_steps, b.rollout_steps, b.minibatches, settings, "pretrain")
             expert = self.add(
-                f"pretrain/seed{seed}/expert", ["train", train_robot, "--policy", "mlp", *ppo, *common]
+                f"pretrain/seed{seed}/expert",
+                ["train", train_robot, "--policy", "mlp", *ppo, *common, *_mlp_args(settings)],
             )
         for method in spec.methods:
             if method in IMITATION_ABLATION:
@@ -181,8 +188,8 @@ class _Planner:
                 args = ["train", train_robot, "--policy", kind, *ppo, *common]
                 if kind == "modular":  # the graph policies have no master (their critic: as modular's)
                     args += _policy_args(settings)
-                else:
-                    args += ["--critic-input", settings["critic_input"]]
+                else:  # their critic's layers: --hidden's
+                    args += ["--critic-input", settings["critic_input"], *_mlp_args(settings)]
                 if method in PPO_PRETRAIN_MASTER_NOISE:
                     args += ["--master-noise", str(PPO_PRETRAIN_MASTER_NOISE[method])]
                 name = f"pretrain/seed{seed}/{method}"
@@ -209,6 +216,7 @@ class _Planner:
                         *common,
                         "--local-frame",
                         local_frame(settings, target.task),
+                        *_mlp_args(settings),
                     ]
                     after: tuple[str, ...] = ()
                 else:

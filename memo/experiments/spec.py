@@ -76,8 +76,8 @@ class Settings(_Strict):
     preset: Literal["reference", "old"] = "reference"
     master_input: Literal["full", "global"] | None = None  # what the modular master reads
     critic_input: Literal["full", "global"] | None = None  # what the modular critic reads
-    # joint local obs frame; the reference's (its value None) is the task's: module-relative for
-    # grasping, module for locomotion (memo.envs.TASK_DEFAULTS)
+    # joint local obs frame; the reference's (its value None) is the task's: rest for grasping,
+    # module for locomotion (memo.envs.TASK_DEFAULTS)
     local_frame: Literal["module", "module-relative", "root", "rest"] | None = None
     transfer_log_std: Literal["learned", "fixed"] | None = None
     # the transfer's initial action log-std; the reference's (None) is the CLI's -1.0
@@ -98,6 +98,9 @@ class Settings(_Strict):
     dagger_rollouts: Literal["deterministic", "stochastic"] | None = None
     penalty_form: Literal["reference", "per_module"] | None = None
     clip_labels: bool | None = None
+    # the MLP's layers (`memo train --hidden`): "reference" (None: the reference's expert, obs -> D
+    # -> L x D) or widths such as "64,64" (this project's before 2026-12-21)
+    mlp_hidden: str | None = Field(None, pattern=r"^(reference|\d+(,\d+)*)$")
 
     def resolved(self) -> dict:
         """Every field with its value: given, else the preset's."""
@@ -123,6 +126,7 @@ REFERENCE_SETTINGS = {
     "dagger_rollouts": "deterministic",
     "penalty_form": "reference",
     "clip_labels": False,
+    "mlp_hidden": "reference",
 }
 OLD_SETTINGS = {
     **REFERENCE_SETTINGS,
@@ -140,6 +144,7 @@ OLD_SETTINGS = {
     "dagger_rollouts": "stochastic",
     "penalty_form": "per_module",
     "clip_labels": True,
+    "mlp_hidden": "64,64",
 }
 
 

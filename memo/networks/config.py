@@ -46,7 +46,11 @@ class PolicyConfig:
     kind: str
     obs_dim: int
     act_dim: int
-    hidden: tuple[int, ...] = (64, 64)  # MLP policy and MLP critic layers
+    hidden: tuple[int, ...] = (64, 64)  # MLP actor layers (and critic: critic_hidden None); graph critics
+    critic_hidden: tuple[int, ...] | None = (
+        None  # MLP critic layers; None: `hidden` (configs before 2026-12-21)
+    )
+    actor_out_gain: float = 0.01  # MLP actor's last layer's init gain (the reference's fc_mean: 1.0)
     master_dim: int = 128  # D: width of the master and of each module chunk
     module_hidden: tuple[int, ...] = (32, 32)
     log_std_init: float = 0.0
@@ -73,6 +77,7 @@ class PolicyConfig:
     def to_dict(self) -> dict[str, Any]:
         d = {f.name: getattr(self, f.name) for f in fields(self)}
         d["hidden"], d["module_hidden"] = list(self.hidden), list(self.module_hidden)
+        d["critic_hidden"] = None if self.critic_hidden is None else list(self.critic_hidden)
         d["partition"] = self.partition.to_dict() if self.partition else None
         d["structure"] = self.structure.to_dict() if self.structure else None
         d["extra"] = dict(self.extra)
@@ -90,6 +95,8 @@ class PolicyConfig:
         if version == 1:
             d = {**_FORMAT_1_DEFAULTS, **d}
         d["hidden"], d["module_hidden"] = tuple(d["hidden"]), tuple(d["module_hidden"])
+        if d.get("critic_hidden") is not None:
+            d["critic_hidden"] = tuple(d["critic_hidden"])
         if d.get("partition") is not None:
             d["partition"] = Partition.from_dict(d["partition"])
             s = d["structure"]
@@ -105,9 +112,16 @@ class PolicyConfig:
 class NetConfig:
     """Network sizes (the paper's: D = 128 locomotion, 64 grasping) and what the modular
     policy's master and critic read ("full" observation, the reference; or "global" part), and
-    the noise PPO adds to its master output while training it (PolicyConfig.master_noise)."""
+    the noise PPO adds to its master output while training it (PolicyConfig.master_noise).
 
-    hidden: tuple[int, ...] = (64, 64)
+    hidden None (the default): the reference's MLP (docs/MEMO.md, item 12): the expert's and RL
+    (MLP)'s actor obs -> D -> L x D -> actions (L the robot's modules: as wide as MeMo's master),
+    tanh, its last layer at gain 1 (the reference's DiagGaussian), the critic D -> D; the graph
+    baselines' critic D -> D (MeMo's). A tuple: those layers for the MLP's actor and critic and
+    the graph critics, the MLP actor's last layer at gain 0.01 (this project's choice before
+    2026-12-21: 64, 64)."""
+
+    hidden: tuple[int, ...] | None = None
     master_dim: int = 128
     module_hidden: tuple[int, ...] = (32, 32)
     log_std_init: float = 0.0
@@ -118,8 +132,28 @@ class NetConfig:
     @classmethod
     def from_dict(cls, d: dict) -> NetConfig:
         d = dict(d)
-        d["hidden"], d["module_hidden"] = tuple(d["hidden"]), tuple(d["module_hidden"])
+        d["module_hidden"] = tuple(d["module_hidden"])
+        d["hidden"] = None if d.get("hidden") is None else tuple(d["hidden"])
         return cls(**d)
+
+    def to_dict(self) -> dict:
+        from dataclasses import asdict
+
+        d = asdict(self)
+        d["hidden"] = None if self.hidden is None else list(self.hidden)
+        d["module_hidden"] = list(self.module_hidden)
+        return d
+
+
+def mlp_layers(kind: str, env, net: NetConfig) -> dict:
+    """PolicyConfig's hidden, critic_hidden and actor_out_gain for `kind` on `env`'s robot."""
+    if net.hidden is not None:
+        return {"hidden": net.hidden, "critic_hidden": None, "actor_out_gain": 0.01}
+    d = net.master_dim
+    if kind == "mlp":
+        width = len(env.robot.partition.modules) * d
+        return {"hidden": (d, width), "critic_hidden": (d, d), "actor_out_gain": 1.0}
+    return {"hidden": (d, d), "critic_hidden": None, "actor_out_gain": 0.01}
 
 
 def policy_config(kind: str, env, net: NetConfig) -> PolicyConfig:
@@ -135,7 +169,7 @@ def policy_config(kind: str, env, net: NetConfig) -> PolicyConfig:
         kind=kind,
         obs_dim=env.obs_dim,
         act_dim=env.act_dim,
-        hidden=net.hidden,
+        **mlp_layers(kind, env, net),
         master_dim=net.master_dim,
         module_hidden=net.module_hidden,
         log_std_init=net.log_std_init,

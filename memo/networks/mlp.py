@@ -64,9 +64,9 @@ class MLPPolicy(nn.Module):
     def __init__(self, cfg: PolicyConfig):
         super().__init__()
         self.cfg = cfg
-        h = list(cfg.hidden)
-        self.actor = mlp([cfg.obs_dim, *h, cfg.act_dim], out_gain=0.01)
-        self.critic = mlp([cfg.obs_dim, *h, 1], out_gain=1.0)
+        critic = cfg.hidden if cfg.critic_hidden is None else cfg.critic_hidden
+        self.actor = mlp([cfg.obs_dim, *cfg.hidden, cfg.act_dim], out_gain=cfg.actor_out_gain)
+        self.critic = mlp([cfg.obs_dim, *critic, 1], out_gain=1.0)
         self.log_std = nn.Parameter(torch.full((cfg.act_dim,), float(cfg.log_std_init)))
 
     def action_mean(self, obs: torch.Tensor) -> torch.Tensor:

@@ -37,7 +37,7 @@ class RunSpec:
 
     def to_dict(self) -> dict:
         d = asdict(self)
-        d["net"]["hidden"], d["net"]["module_hidden"] = list(self.net.hidden), list(self.net.module_hidden)
+        d["net"] = self.net.to_dict()
         return d
 
     @classmethod

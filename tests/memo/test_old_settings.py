@@ -34,13 +34,18 @@ def _old_ppo() -> PPOConfig:
     return PPOConfig(total_steps=3 * 4 * 64, num_envs=4, num_steps=64, minibatches=4, epochs=2, **LEGACY_PPO)
 
 
-def _assert_rows_equal(got: list[dict], want: list[dict], rel: float = 1e-6) -> None:
+def _assert_rows_equal(got: list[dict], want: list[dict], rel: float = 1e-5) -> None:
+    """Equal to float rounding. The recording was made on another machine, whose CPU's GEMMs
+    round otherwise: on this project's 2026-12-21 machine the replays differ from it by up to
+    rel 6e-6 (pg_loss, a mean of terms that nearly cancel: 1.7e-8 absolute), explained_var by
+    rel 1.1e-6, approx_kl by 1.2e-9 absolute, hence rel 1e-5 and 1e-7 absolute; any change of
+    behaviour moves these by orders of magnitude more."""
     assert len(got) == len(want)
     for g, w in zip(got, want, strict=True):
         assert g.keys() == w.keys()
         for k in w:
             try:
-                assert float(g[k]) == pytest.approx(float(w[k]), rel=rel, abs=1e-9, nan_ok=True), k
+                assert float(g[k]) == pytest.approx(float(w[k]), rel=rel, abs=1e-7, nan_ok=True), k
             except ValueError:  # a non-numeric column (the imitation's actor)
                 assert g[k] == w[k], k
 
