@@ -76,8 +76,9 @@ def make_env(robot, task: str, num_envs: int, seed: int, options: dict | None = 
 # 64, imitation lr 7e-3, batch 512; each joint's pose as its "AllRel" envs observe it when they
 # run: DiffHand's get_ori() gives the joints' initial transforms, so the pose entries are
 # constants ("rest"; docs/MEMO.md, item 11); its command lines pass the run's own length as
-# --num-env-steps, so the lr decays to 0 within each run (lr_horizon 0). Locomotion (rl_RoboGrammar): D = 128, 2e-3, 1024;
-# world rotations; the lr decays over the default 8M-step horizon, whatever the run's length.
+# --num-env-steps, so the lr decays to 0 within each run (lr_horizon 0). Locomotion
+# (rl_RoboGrammar): D = 128, 2e-3, 1024; live world rotations; the lr decays over the default
+# 8M-step horizon, whatever the run's length.
 TASK_DEFAULTS = {
     "locomotion": {
         "master_dim": 128,

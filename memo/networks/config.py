@@ -47,9 +47,8 @@ class PolicyConfig:
     obs_dim: int
     act_dim: int
     hidden: tuple[int, ...] = (64, 64)  # MLP actor layers (and critic: critic_hidden None); graph critics
-    critic_hidden: tuple[int, ...] | None = (
-        None  # MLP critic layers; None: `hidden` (configs before 2026-12-21)
-    )
+    # MLP critic layers; None: `hidden`, as every config before 2026-12-21 (docs/MEMO.md, item 12)
+    critic_hidden: tuple[int, ...] | None = None
     actor_out_gain: float = 0.01  # MLP actor's last layer's init gain (the reference's fc_mean: 1.0)
     master_dim: int = 128  # D: width of the master and of each module chunk
     module_hidden: tuple[int, ...] = (32, 32)
