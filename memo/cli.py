@@ -163,9 +163,9 @@ def train(
     adv_norm: str = ADV_NORM,
     obs_norm_update: str = OBS_NORM_UPDATE,
     hidden: str = typer.Option(
-        "reference",
-        help="mlp: 'reference' (obs -> D -> L x D -> actions, critic D x D: the reference's expert, "
-        "docs/MEMO.md item 12) or the actor's and critic's widths, e.g. 64,64 (the earlier default)",
+        "64,64",
+        help="mlp: the actor's and critic's widths, or 'reference' (obs -> D -> L x D -> actions, "
+        "critic D x D: the reference's expert; docs/MEMO.md item 12, which says why it is not the default)",
     ),
     master_dim: int = typer.Option(None, help="modular: master width D (default: 128 locomotion, 64 grasp)"),
     master_input: str = MASTER_INPUT,

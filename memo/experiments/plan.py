@@ -81,9 +81,9 @@ def _ppo_args(
 
 
 def _mlp_args(settings: dict) -> list[str]:
-    """`memo train`'s --hidden, given even when it is the CLI's default ("reference"): a run
-    whose command gave none was made when the default was 64,64, and is never reused for this."""
-    return ["--hidden", settings["mlp_hidden"]]
+    """`memo train`'s --hidden where the variant's MLP is not the CLI's default (64,64), which
+    every run whose command names none was made with."""
+    return [] if settings["mlp_hidden"] == "64,64" else ["--hidden", settings["mlp_hidden"]]
 
 
 def local_frame(settings: dict, task: str) -> str:

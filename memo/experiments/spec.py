@@ -98,8 +98,8 @@ class Settings(_Strict):
     dagger_rollouts: Literal["deterministic", "stochastic"] | None = None
     penalty_form: Literal["reference", "per_module"] | None = None
     clip_labels: bool | None = None
-    # the MLP's layers (`memo train --hidden`): "reference" (None: the reference's expert, obs -> D
-    # -> L x D) or widths such as "64,64" (this project's before 2026-12-21)
+    # the MLP's layers (`memo train --hidden`): widths such as "64,64" (the default) or "reference"
+    # (the reference's expert, obs -> D -> L x D; docs/MEMO.md item 12: not the default, measured)
     mlp_hidden: str | None = Field(None, pattern=r"^(reference|\d+(,\d+)*)$")
 
     def resolved(self) -> dict:
@@ -126,7 +126,8 @@ REFERENCE_SETTINGS = {
     "dagger_rollouts": "deterministic",
     "penalty_form": "reference",
     "clip_labels": False,
-    "mlp_hidden": "reference",
+    # not the reference's ("reference"): at the cpu scale's rollouts its expert stalls (item 12)
+    "mlp_hidden": "64,64",
 }
 OLD_SETTINGS = {
     **REFERENCE_SETTINGS,

@@ -113,14 +113,15 @@ class NetConfig:
     policy's master and critic read ("full" observation, the reference; or "global" part), and
     the noise PPO adds to its master output while training it (PolicyConfig.master_noise).
 
-    hidden None (the default): the reference's MLP (docs/MEMO.md, item 12): the expert's and RL
-    (MLP)'s actor obs -> D -> L x D -> actions (L the robot's modules: as wide as MeMo's master),
-    tanh, its last layer at gain 1 (the reference's DiagGaussian), the critic D -> D; the graph
-    baselines' critic D -> D (MeMo's). A tuple: those layers for the MLP's actor and critic and
-    the graph critics, the MLP actor's last layer at gain 0.01 (this project's choice before
-    2026-12-21: 64, 64)."""
+    hidden None: the reference's MLP (docs/MEMO.md, item 12): the expert's and RL (MLP)'s actor
+    obs -> D -> L x D -> actions (L the robot's modules: as wide as MeMo's master), tanh, its last
+    layer at gain 1 (the reference's DiagGaussian), the critic D -> D; the graph baselines'
+    critic D -> D (MeMo's). A tuple (the default, 64, 64): those layers for the MLP's actor and
+    critic and the graph critics, the MLP actor's last layer at gain 0.01. Not the reference's by
+    default: with the cpu scale's rollouts (8 x 256, minibatches of 64) its PPO takes steps of
+    KL 1-5 and the expert stalls (docs/MEMO.md, item 12)."""
 
-    hidden: tuple[int, ...] | None = None
+    hidden: tuple[int, ...] | None = (64, 64)
     master_dim: int = 128
     module_hidden: tuple[int, ...] = (32, 32)
     log_std_init: float = 0.0

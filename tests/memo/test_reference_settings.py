@@ -302,9 +302,10 @@ def test_observation_statistics_per_step_unless_a_spec_keeps_pretraining_per_rol
 
 
 def test_the_expert_and_rl_mlp_have_the_reference_layers():
-    """docs/MEMO.md item 12: the reference's expert is obs -> D -> L x D -> actions (its last layer
-    DiagGaussian's, gain 1), critic D -> D (centipede-6: 8 modules, 1024 wide, as its README's
-    6-leg expert; claw-4: 5, 320); `--hidden 64,64`, and every config written before, keep 64 x 64."""
+    """docs/MEMO.md item 12: `--hidden reference` is the reference's expert, obs -> D -> L x D ->
+    actions (its last layer DiagGaussian's, gain 1), critic D -> D (centipede-6: 8 modules, 1024
+    wide, as its README's 6-leg expert; claw-4: 5, 320); the default, and every config written
+    before, 64 x 64."""
     from memo.envs import load_robot, make_env
     from memo.networks import NetConfig, policy_config
 
@@ -317,13 +318,13 @@ def test_the_expert_and_rl_mlp_have_the_reference_layers():
     ]:
         env = make_env(load_robot(ROOT / f"robots/{robot}.yaml"), task, 1, 0)
         torch.manual_seed(0)
-        policy = build_policy(policy_config("mlp", env, NetConfig(master_dim=d)))
+        policy = build_policy(policy_config("mlp", env, NetConfig(hidden=None, master_dim=d)))
         obs, act = env.obs_dim, env.act_dim
         assert layers(policy.actor) == [(d, obs), (width, d), (act, width)]
         assert layers(policy.critic) == [(d, obs), (d, d), (1, d)]
         # the last layer at gain 1: an orthogonal [act, width] block has unit singular values
         assert torch.allclose(torch.linalg.svdvals(policy.actor[-1].weight), torch.ones(act), atol=1e-5)
-        old = build_policy(policy_config("mlp", env, NetConfig(hidden=(64, 64), master_dim=d)))
+        old = build_policy(policy_config("mlp", env, NetConfig(master_dim=d)))
         assert layers(old.actor) == [(64, obs), (64, 64), (act, 64)] and layers(old.critic)[-1] == (1, 64)
         assert torch.linalg.svdvals(old.actor[-1].weight).max() < 0.02
     # a policy config written before the layers were named rebuilds the 64 x 64 network it was
@@ -333,25 +334,26 @@ def test_the_expert_and_rl_mlp_have_the_reference_layers():
     assert (again.hidden, again.critic_hidden, again.actor_out_gain) == ((64, 64), None, 0.01)
 
 
-def test_the_plan_always_names_the_mlp_layers(tmp_path):
-    """The CLI's default changed on 2026-12-21, so a plan gives --hidden even at its default:
-    a run whose command gave none (a 64 x 64 one) is never reused for a reference one."""
+def test_the_plan_names_the_mlp_layers_unless_they_are_the_default(tmp_path):
+    """A run whose command names no --hidden was made with 64 x 64 (the default, always), so a
+    spec asking for the reference's layers plans commands that name them: never the same runs."""
     from memo.experiments.plan import plan
     from memo.experiments.spec import load_experiment
 
-    spec = load_experiment(ROOT / "experiments/centipede-6-to-12.yaml")
-    jobs = plan(spec, "cpu", tmp_path / "c" / "cpu")
-    mlp = [j for j in jobs if j.args[0] == "train" and j.arg("--policy") == "mlp"]
-    assert len(mlp) == 6 and {j.arg("--hidden") for j in mlp} == {"reference"}  # experts, RL (MLP)
-    old = tmp_path / "old.yaml"
-    old.write_text(
-        (ROOT / "experiments/centipede-6-to-12.yaml").read_text().replace("../robots/", f"{ROOT}/robots/")
-        + "settings: {preset: old}\n"
+    def mlp_layers(path):
+        spec = load_experiment(path)
+        jobs = plan(spec, "cpu", tmp_path / spec.name / "cpu")
+        mlp = [j for j in jobs if j.args[0] == "train" and j.arg("--policy") == "mlp"]
+        assert len(mlp) == 6  # experts and RL (MLP), 3 seeds
+        return {j.arg("--hidden") for j in mlp}
+
+    assert mlp_layers(ROOT / "experiments/centipede-6-to-12.yaml") == {None}
+    wide = tmp_path / "wide.yaml"
+    text = (ROOT / "experiments/centipede-6-to-12.yaml").read_text().replace("../robots/", f"{ROOT}/robots/")
+    wide.write_text(
+        text.replace("name: centipede-6-to-12", "name: wide") + "settings: {mlp_hidden: reference}\n"
     )
-    jobs = plan(load_experiment(old), "cpu", tmp_path / "o" / "cpu")
-    assert {j.arg("--hidden") for j in jobs if j.args[0] == "train" and j.arg("--policy") == "mlp"} == {
-        "64,64"
-    }
+    assert mlp_layers(wide) == {"reference"}
 
 
 def test_memo_train_refuses_unreadable_layers(tmp_path):
