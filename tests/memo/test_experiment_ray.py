@@ -172,6 +172,9 @@ def _kept_by_the_repository(root: Path, work: Path) -> Path:
     subprocess.run(["git", "clone", "-q", str(repo), str(clone)], check=True, capture_output=True)
     kept = clone / root.name
     assert list(root.rglob("tb/*")) and not list(kept.rglob("tb/*")), "the .gitignore kept TensorBoard logs"
+    assert list(root.rglob("step_*.pt")) and not list(kept.rglob("step_*.pt")), (
+        "it kept milestone checkpoints"
+    )
     assert {p.relative_to(root) for p in root.rglob("latest.pt")} == {
         p.relative_to(kept) for p in kept.rglob("latest.pt")
     }
