@@ -49,7 +49,7 @@ ROOT = Path(__file__).resolve().parents[1]
 # stable-baselines3 runs with torch's own default (a process to itself would have it); memo's
 # trainer sets its threads itself (PPOConfig.collect_threads / update_threads).
 TORCH_DEFAULT_THREADS = torch.get_num_threads()
-HIDDEN = (64, 64)  # SB3's MlpPolicy default (memo's before 2026-12-21); passed to both explicitly
+HIDDEN = (64, 64)  # memo's NetConfig default and SB3's MlpPolicy default; passed to both explicitly
 PPO_SHARED = dict(epochs=10, gamma=0.995, gae_lambda=0.95, lr=3e-4, clip=0.2, max_grad_norm=0.5)
 ROWS = (
     "ceiling", "mlp", "modular", "modular-mb64", "modular-mb64-plain", "transfer", "sb3-gym", "sb3-batched"
@@ -136,6 +136,7 @@ def memo_run(
         clip=PPO_SHARED["clip"],
         max_grad_norm=PPO_SHARED["max_grad_norm"],
     )
+    assert NetConfig().hidden == HIDDEN, "memo's default MLP changed: update HIDDEN"
     net = NetConfig(hidden=HIDDEN, master_dim=TASK_DEFAULTS[kind]["master_dim"])
     options, extra, stage = new_env_options({"local_frame": "module"}), {}, "train"
     torch.manual_seed(0)  # network initialisation, as `memo train` seeds it
