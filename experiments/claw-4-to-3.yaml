@@ -4,7 +4,7 @@ train_robot: ../robots/claw-4.yaml
 transfer_robots: [../robots/claw-3.yaml]
 task: grasp-cube
 methods: [memo, rl-mlp, rl-modular, nervenet, metamorph]
-seeds: [0, 1, 2]
+seeds: [0, 1, 2, 3, 4]  # the paper ran 5 seeds for its grasping results (3 for locomotion)
 # the expert, imitation and baselines' pretraining: claw-4-to-5's runs (pretrained once, transferred to many)
 pretraining_from: claw-4-to-5.yaml
 scales:
