@@ -98,9 +98,13 @@ def _in_repo(path, folder: str) -> str:
 
 
 def _run(path, name: str, role: str) -> str:
-    """A run directory relative to the working directory, else `runs/<name>/<role>`: the
-    experiment's own folder (named in the README) means nothing elsewhere."""
+    """A run directory relative to the working directory, or within the repository's
+    experiments/runs (where the matrix's runs are committed) from another checkout, else
+    `runs/<name>/<role>`: the experiment's own folder (named in the README) means nothing
+    elsewhere."""
     rel = _rel(path)
+    if "experiments/runs/" in Path(rel).as_posix():
+        rel = _in_repo(rel, "experiments")
     return f"runs/{name}/{role}" if Path(rel).is_absolute() else rel
 
 
@@ -145,9 +149,9 @@ def made_by(config: dict, run_path: Path, name: str = "source") -> list[str]:
     (runs do not record their command line), with portable paths (`_robot`, `_run`). Settings
     a run predates are given their values then (memo.runs reads them so)."""
     if config.get("stage") == "imitate":
-        expert = RunDir(Path(config["expert"]))
-        lines = made_by(expert.read_config(), expert.path, name) if expert.config_path.is_file() else []
-        expert_dir = _run(config["expert"], name, "expert")
+        expert = expert_run(config, run_path)
+        lines = [] if expert is None else made_by(expert.read_config(), expert.path, name)
+        expert_dir = _run(config["expert"] if expert is None else expert.path, name, "expert")
         im = config["imitation"]
         ablation = im["penalty"] if im["penalty"] != "none" else ("none" if im["noise_std"] else "no-noise")
         rollouts = "--stochastic-rollouts" if im["stochastic_rollouts"] else "--deterministic-rollouts"
@@ -169,12 +173,27 @@ def made_by(config: dict, run_path: Path, name: str = "source") -> list[str]:
     ]
 
 
-def budget(config: dict, ckpt: dict) -> str:
+def expert_run(config: dict, run_path: Path) -> RunDir | None:
+    """The expert an imitation run distilled: the directory its config names, else, where that
+    is gone (runs moved, e.g. into experiments/runs or a clone of it), the experiment layout's
+    sibling `../expert` if it is the same robot's expert at the same seed; None if neither."""
+    recorded = RunDir(Path(config["expert"]))
+    if recorded.config_path.is_file():
+        return recorded
+    sibling = RunDir(Path(run_path).parent / "expert")
+    if not sibling.config_path.is_file():
+        return None
+    theirs = sibling.read_config()
+    same_robot = Path(theirs.get("robot", "")).name == Path(config.get("robot", "")).name
+    return sibling if same_robot and theirs.get("seed") == config.get("seed") else None
+
+
+def budget(config: dict, ckpt: dict, run_path: Path) -> str:
     steps = f"{ckpt.get('global_step', 0):,} environment steps"
     if config.get("stage") != "imitate":
         return f"PPO, {steps}"
-    expert = RunDir(Path(config["expert"]))
-    ppo = expert.read_config()["ppo"]["total_steps"] if expert.config_path.is_file() else None
+    expert = expert_run(config, run_path)
+    ppo = None if expert is None else expert.read_config()["ppo"]["total_steps"]
     return (
         f"expert {'unknown' if ppo is None else f'{ppo:,}'} PPO steps, then "
         f"{config['imitation']['iterations']} DAgger iterations ({steps})"
@@ -194,7 +213,7 @@ def readme(name: str, config: dict, ckpt: dict, evaluation: dict | None, run_pat
 
 - robot: `{ckpt["robot"]["name"]}` ({ckpt["robot"]["family"]}), module types: {types}
 - task: `{ckpt.get("task", config.get("task"))}`
-- budget: {budget(config, ckpt)}
+- budget: {budget(config, ckpt, run_path)}
 - return of this policy on its own robot: {ret}
 
 Made by (equivalent commands, reconstructed from the run's config.yaml), then

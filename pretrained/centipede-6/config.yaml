@@ -1,6 +1,6 @@
 stage: imitate
-expert: /work/memo-runs/centipede-6-to-12/cpu/pretrain/seed0/expert
-robot: /work/main/robots/centipede-6.yaml
+expert: /work/main/experiments/runs/centipede-6-to-12/cpu/pretrain/seed0/expert
+robot: /work/wt-matrix/robots/centipede-6.yaml
 robot_name: centipede-6
 family: centipede
 task: locomotion-frozen
@@ -22,6 +22,7 @@ imitation:
   noise_std: 1.0
   penalty: none
   penalty_coef: 0.001
+  jacobian_coef: 1.0
   penalty_form: reference
   val_episodes: 50
   stochastic_rollouts: false
@@ -37,3 +38,4 @@ imitation:
     log_std_init: 0.0
     master_input: full
     critic_input: full
+    master_noise: 0.0

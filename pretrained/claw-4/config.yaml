@@ -1,5 +1,5 @@
 stage: imitate
-expert: /work/memo-runs/claw-4-to-5/cpu/pretrain/seed0/expert
+expert: /work/probe-claw-rest/claw-4-to-5/cpu/pretrain/seed0/expert
 robot: /work/wt-matrix/robots/claw-4.yaml
 robot_name: claw-4
 family: claw
@@ -12,7 +12,7 @@ env_options:
   actuator_strength: 1.0
   ctrl_limit: 1.0
   broken_joints: []
-  local_frame: module-relative
+  local_frame: rest
 imitation:
   iterations: 30
   num_envs: 16

@@ -133,3 +133,36 @@ def test_readme_commands_are_portable_when_the_runs_lived_elsewhere(tmp_path, mo
     assert line.endswith("--out runs/swimmer-6/modular") and "/elsewhere" not in line
     config["task"] = "locomotion-frozen"
     assert "--task locomotion-frozen " in made_by(config, tmp_path / "run", "x")[0]
+    # the matrix's runs, committed in experiments/runs, keep their place in the repository
+    (line,) = made_by(config, Path("/other/checkout/experiments/runs/x/cpu/pretrain/seed0/rl-modular"), "x")
+    assert line.endswith("--out experiments/runs/x/cpu/pretrain/seed0/rl-modular")
+
+
+def test_export_of_moved_runs_still_names_the_expert(tiny_pretrained, tmp_path):
+    """The runs moved (as the experiment matrix's did, into experiments/runs): the imitation's
+    config names an expert folder that is gone, and the README still gives the expert's budget
+    and command, read from the experiment layout's sibling expert; a sibling expert of another
+    seed is not taken for it."""
+    import shutil
+
+    import yaml
+
+    moved = tmp_path / "moved"
+    shutil.copytree(tiny_pretrained.parent.parent / "run", moved)
+    config = yaml.safe_load((moved / "memo/config.yaml").read_text())
+    assert not Path(config["expert"]).is_relative_to(moved)  # still names the old place
+    config["expert"] = str(tmp_path / "gone/expert")
+    (moved / "memo/config.yaml").write_text(yaml.safe_dump(config))
+    r = run("export-pretrained", moved / "memo", "--out", tmp_path / "x", "--episodes", "0")
+    assert r.exit_code == 0, r.output
+    text = (tmp_path / "x/README.md").read_text()
+    assert "expert 2,048 PPO steps" in text and "memo train robots/centipede-4.yaml" in text
+    trained = text.split("memo train ")[1].split("--out ")[1].split()[0]
+    assert f"--expert {trained} " in text  # the expert the commands train, not the gone one
+
+    expert = yaml.safe_load((moved / "expert/config.yaml").read_text())
+    (moved / "expert/config.yaml").write_text(yaml.safe_dump({**expert, "seed": 1}))
+    r = run("export-pretrained", moved / "memo", "--out", tmp_path / "y", "--episodes", "0")
+    assert r.exit_code == 0, r.output
+    text = (tmp_path / "y/README.md").read_text()
+    assert "expert unknown PPO steps" in text and "memo train" not in text
