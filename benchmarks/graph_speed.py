@@ -1,14 +1,16 @@
-"""NerveNet's node states, forward + backward on one minibatch: the policy's own code against
-two variants, with the arithmetic's GEMM bound (docs/BASELINES.md, "Where NerveNet's time goes").
+"""NerveNet's node states, forward + backward on one minibatch (64 rows) and the rollout's
+forward (8 rows, no autograd): the policy's own code against variants, with the arithmetic's
+GEMM bound (docs/BASELINES.md, "Where NerveNet's time goes").
 
     .venv/bin/python benchmarks/graph_speed.py [--robots centipede-6 centipede-12] [--compile]
 
-  current   NerveNetPolicy.node_states (memo/networks/graph.py)
-  dense     the same weights; the two message layers as one, index_add / cat as dense
-            adjacency matmuls (its states are checked equal to the current's, 1e-6)
-  compiled  torch.compile of node_states (--compile; inductor needs a C++ compiler, ~1.5 min)
-CPU time (time.process_time), one torch thread, 64 rows; rounds alternate the rows so a slow
-spell of a shared machine hits all alike; medians and the median per-round ratio to current.
+  current     NerveNetPolicy (memo/networks/graph.py): its tanh by numpy (memo.networks.activations)
+  torch-tanh  the same code with torch.tanh (activations.NUMPY_TANH False; torch's GRUCell)
+  dense       the same weights; the two message layers as one, index_add / cat as dense
+              adjacency matmuls, torch.tanh (its states are checked equal to the current's, 1e-5)
+  compiled    torch.compile of node_states (--compile; inductor needs a C++ compiler, ~1.5 min)
+CPU time (time.process_time), one torch thread; rounds alternate the rows so a slow spell of a
+shared machine hits all alike; medians and the median per-round ratio to current.
 """
 
 from __future__ import annotations
@@ -20,6 +22,8 @@ from pathlib import Path
 import numpy as np
 import torch
 import torch.nn.functional as F
+
+from memo.networks import activations
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -70,36 +74,73 @@ def main() -> None:
         env = make_env(robot, "locomotion-frozen", 2, 0)
         torch.manual_seed(0)
         pol = build_policy(policy_config("nervenet", env, NetConfig()))
-        obs = torch.randn(64, env.obs_dim)
-        rows = {"current": pol.node_states, "dense": dense_variant(pol)}
+        obs, rollout_obs = torch.randn(64, env.obs_dim), torch.randn(8, env.obs_dim)
+        # label -> (node-states function, numpy tanh on)
+        rows = {"current": (pol.node_states, True), "torch-tanh": (torch_gru_states(pol), False)}
+        rows["dense"] = (dense_variant(pol), False)
         if args.compile:
-            rows["compiled"] = torch.compile(pol.node_states, dynamic=False)
-        for label, fn in rows.items():
+            rows["compiled"] = (torch.compile(pol.node_states, dynamic=False), True)
+        for label, (fn, numpy_tanh) in rows.items():
+            activations.NUMPY_TANH = numpy_tanh
             diff = (fn(obs) - pol.node_states(obs)).abs().max().item()
             assert diff < 1e-5, f"{label}: states differ by {diff}"
 
-        def step(fn, pol=pol, obs=obs):
+        def minibatch(fn, pol=pol, obs=obs):
             for p in pol.parameters():
                 p.grad = None
             fn(obs).pow(2).sum().backward()
 
-        for fn in rows.values():  # warm-up (and compile)
-            step(fn)
-        times: dict[str, list[float]] = {k: [] for k in rows}
-        for r in range(args.rounds):
-            order = list(rows.items())
-            for label, fn in order[r % len(order) :] + order[: r % len(order)]:
-                t = time.process_time()
-                for _ in range(10):
-                    step(fn)
-                times[label].append((time.process_time() - t) / 10)
-        base = np.array(times["current"])
+        def rollout(fn, obs=rollout_obs):
+            with torch.no_grad():
+                fn(obs)
+
         work = gflop(pol, 64)
-        print(f"{name}: {work:.2f} GFLOP of GEMMs per forward + backward (64 rows)")
-        for label, ts in times.items():
-            med = float(np.median(ts))
-            ratio = float(np.median(np.array(ts) / base))
-            print(f"  {label:<9} {med * 1e3:6.1f} ms  {work / med:5.0f} GFLOP/s  {ratio:.2f} of current")
+        print(f"{name}: {work:.2f} GFLOP of GEMMs per minibatch forward + backward (64 rows)")
+        for what, call, reps in (("minibatch", minibatch, 10), ("rollout", rollout, 50)):
+            times = alternate(rows, call, args.rounds, reps)
+            base = np.array(times["current"])
+            for label, ts in times.items():
+                med = float(np.median(ts))
+                ratio = float(np.median(np.array(ts) / base))
+                flops = f"{work / med:5.0f} GFLOP/s" if what == "minibatch" else ""
+                print(f"  {what:<9} {label:<10} {med * 1e3:7.2f} ms {flops:>13}  {ratio:.2f} of current")
+    activations.NUMPY_TANH = True
+
+
+def torch_gru_states(pol):
+    """node_states as before memo.networks.activations: torch's GRUCell (run with NUMPY_TANH
+    False, so the messages' and encoders' tanh are torch's too)."""
+
+    def states(obs):
+        B, H = obs.shape[0], pol.hidden
+        h = pol.initial_states(obs)
+        N = h.shape[1]
+        for _ in range(pol.steps):
+            down = torch.tanh(pol.messages["down"](h)).index_select(1, pol._parent)
+            up = torch.tanh(pol.messages["up"](h[:, 1:]))
+            agg = torch.zeros_like(h).index_add(1, pol._parent, up)
+            agg = torch.cat([agg[:, :1], agg[:, 1:] + down], dim=1) * pol._inv_degree
+            h = pol.update(agg.reshape(B * N, H), h.reshape(B * N, H)).view(B, N, H)
+        return h
+
+    return states
+
+
+def alternate(rows, call, rounds: int, reps: int) -> dict[str, list[float]]:
+    """CPU seconds per call of each row, rounds in rotating order (after one warm-up each)."""
+    for fn, numpy_tanh in rows.values():
+        activations.NUMPY_TANH = numpy_tanh
+        call(fn)
+    times: dict[str, list[float]] = {k: [] for k in rows}
+    order = list(rows.items())
+    for r in range(rounds):
+        for label, (fn, numpy_tanh) in order[r % len(order) :] + order[: r % len(order)]:
+            activations.NUMPY_TANH = numpy_tanh
+            t = time.process_time()
+            for _ in range(reps):
+                call(fn)
+            times[label].append((time.process_time() - t) / reps)
+    return times
 
 
 if __name__ == "__main__":
