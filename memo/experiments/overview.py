@@ -58,6 +58,7 @@ def read_pairs(
 
 
 PUBLISHED_MARK = " (report)"
+NOT_YET = "to come"  # a method of the spec with nothing logged yet ("-": not a method of the spec)
 
 
 def _methods(specs: list[ExperimentSpec]) -> list[str]:
@@ -69,7 +70,7 @@ def _methods(specs: list[ExperimentSpec]) -> list[str]:
 
 def _cell(row: report.Row | None) -> str:
     if row is None:
-        return "-"
+        return NOT_YET
     star = "*" if row.seeds_planned is not None and (row.seeds_done or 0) < row.seeds_planned else ""
     return f"{row.final:.1f} +- {row.final_std:.1f}{star}"
 
@@ -83,7 +84,7 @@ def overview_lines(pairs: list[Pair], methods: list[str], missing: list[str], co
         "",
         f"Final return per method on the target (mean of the last {report.FINAL_WINDOW} rollouts per "
         "seed, return without the action penalty, mean +- std over seeds; * = not all seeds finished; "
-        "- = not in that spec). Ratio: the best baseline's whole budget over the steps MeMo's smoothed "
+        f"- = not in that spec; {NOT_YET} = in it, nothing logged yet). Ratio: the best baseline's whole budget over the steps MeMo's smoothed "
         "curve needs to first reach the baseline's final return (the paper's), each row against its "
         "own best baseline. Per-spec reports, with the commits the runs were made at: "
         "`<runs>/<experiment>/<scale>/report/REPORT.md`.",
@@ -96,7 +97,9 @@ def overview_lines(pairs: list[Pair], methods: list[str], missing: list[str], co
         by = {r.method: r for r in g.rows}
         ratio = report.format_ratio(g.ratio) if g.ratio is not None else "-"
         name = pair.spec.name + (PUBLISHED_MARK if pair.published else "")
-        cells = [name, pair.title, *(_cell(by.get(m)) for m in methods), g.best or "none", ratio]
+        cells = [name, pair.title]
+        cells += [_cell(by.get(m)) if m in pair.spec.methods else "-" for m in methods]
+        cells += [g.best or "none", ratio]
         lines.append("| " + " | ".join(cells) + " |")
     folders = sorted({str(p.published) for p in pairs if p.published})
     if folders:

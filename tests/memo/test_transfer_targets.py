@@ -23,11 +23,11 @@ EXPERIMENTS_DIR = ROOT / "experiments"
 SMOKE = "scales:\n  smoke: {expert_steps: 2048, imitation_iterations: 2, transfer_steps: 3000}\n"
 
 
-def _spec(tmp_path, body: str, name="targets"):
+def _spec(tmp_path, body: str, name="targets", methods="memo, rl-mlp"):
     path = tmp_path / f"{name}.yaml"
     path.write_text(
         f"name: {name}\ntrain_robot: {ROBOTS / 'centipede-6.yaml'}\ntask: locomotion-frozen\n"
-        f"methods: [memo, rl-mlp]\nseeds: [0]\n{body}{SMOKE}"
+        f"methods: [{methods}]\nseeds: [0]\n{body}{SMOKE}"
     )
     return path
 
@@ -190,6 +190,31 @@ def test_overview_has_one_row_per_pair_across_specs_and_a_figure(tmp_path):
     assert "not-run" in text.split("No runs yet:")[1]
     assert (tmp_path / "out/overview.png").stat().st_size > 10_000
     assert (tmp_path / "out/overview.csv").read_text().count("\n") == 1 + 3 * 2
+
+
+def test_overview_tells_a_method_to_come_from_one_not_in_the_spec(tmp_path):
+    runs = tmp_path / "runs"
+    specs = [
+        load_experiment(_spec(tmp_path, "transfer_tasks: [locomotion-gap]\n", "two")),
+        load_experiment(
+            _spec(tmp_path, "transfer_tasks: [locomotion-gap]\n", "three", "memo, rl-mlp, rl-modular")
+        ),
+    ]
+    for spec in specs:
+        for job in (j for j in plan(spec, "smoke", runs / spec.name / "smoke") if j.robot):
+            if job.method != "rl-modular":  # planned in "three", not run yet
+                _fake_run(
+                    runs / spec.name / "smoke", job, np.linspace(1, 20 if job.method == "memo" else 10, 30)
+                )
+    text = overview.write_overview(specs, "smoke", runs, tmp_path / "out", "cmd").read_text()
+    header = next(line for line in text.splitlines() if line.startswith("| experiment"))
+    column = header.split(" | ").index("rl-modular")
+    cell = {
+        line.split(" | ")[0]: line.split(" | ")[column]
+        for line in text.splitlines()
+        if line.startswith(("| two", "| three"))
+    }
+    assert cell == {"| two": "-", "| three": overview.NOT_YET}
 
 
 def test_an_overview_from_published_reports_equals_the_one_from_their_runs(tmp_path):
