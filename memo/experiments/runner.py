@@ -125,9 +125,15 @@ class JobResult:
     args: tuple[str, ...] = ()  # the job's planned command (a marker written before 2026-12-15: ())
 
 
+# Data, not code: the matrix's committed runs change while experiments write them, and that
+# says nothing about the code that made them (docs/EXPERIMENTS.md).
+RUNS_IN_REPO = "experiments/runs"
+
+
 def code_commit(path: Path | None = None) -> str | None:
     """`git rev-parse HEAD` of the repository holding `path` (default: the memo package), with
-    "-dirty" when `git status --porcelain` lists changes; None outside a git checkout."""
+    "-dirty" when `git status --porcelain` lists changes outside `RUNS_IN_REPO`; None outside a
+    git checkout."""
     where = str(path or Path(__file__).resolve().parents[1])
 
     def git(*args: str) -> str:
@@ -137,7 +143,7 @@ def code_commit(path: Path | None = None) -> str | None:
 
     try:
         head = git("rev-parse", "HEAD")
-        dirty = bool(git("status", "--porcelain"))
+        dirty = bool(git("status", "--porcelain", "--", ":/", f":(top,exclude){RUNS_IN_REPO}"))
     except (OSError, subprocess.SubprocessError):
         return None
     return head + ("-dirty" if dirty else "") if head else None

@@ -355,6 +355,29 @@ def test_code_commit_of_this_checkout_and_outside_one(tmp_path):
     assert result.commit is None  # old markers (no commit field) still read
 
 
+def test_code_commit_is_dirty_for_code_not_for_the_runs_committed_beside_it(tmp_path):
+    import subprocess
+
+    def git(*args):
+        subprocess.run(["git", "-C", str(tmp_path), *args], check=True, capture_output=True)
+
+    (tmp_path / "memo").mkdir()
+    (tmp_path / "experiments/runs/x").mkdir(parents=True)
+    (tmp_path / "memo/code.py").write_text("a = 1\n")
+    (tmp_path / "experiments/runs/x/metrics.csv").write_text("update\n")
+    git("init", "-q")
+    git("add", "-A")
+    git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "x")
+    clean = code_commit(tmp_path / "memo")
+    assert clean is not None and not clean.endswith("-dirty")
+    (tmp_path / "experiments/runs/x/metrics.csv").write_text("update\n1\n")  # a run logging
+    (tmp_path / "experiments/runs/y").mkdir()
+    (tmp_path / "experiments/runs/y/config.yaml").write_text("seed: 0\n")
+    assert code_commit(tmp_path / "memo") == clean
+    (tmp_path / "memo/code.py").write_text("a = 2\n")
+    assert code_commit(tmp_path / "memo") == clean + "-dirty"
+
+
 def test_report_gives_the_success_rate_when_runs_log_one(tmp_path):
     spec, root = _spec(tmp_path, seeds=(0, 1)), tmp_path / "exp"
     for job in _transfers(spec, root):
