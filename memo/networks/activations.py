@@ -41,7 +41,7 @@ def fast_tanh(x: torch.Tensor) -> torch.Tensor:
         return torch.tanh(x)
     if torch.is_grad_enabled() and x.requires_grad:
         return _NumpyTanh.apply(x)
-    return torch.from_numpy(np.tanh(x.numpy()))
+    return torch.from_numpy(np.tanh(x.detach().numpy()))  # detach: a leaf under no_grad
 
 
 class FastTanh(nn.Module):

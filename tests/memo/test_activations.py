@@ -18,6 +18,10 @@ def test_fast_tanh_is_tanh_forward_and_backward():
     assert (d_ours - d_ref).abs().max() < 1e-6
     view = x.detach().t()[::2]  # strided input, no autograd
     assert torch.allclose(fast_tanh(view), torch.tanh(view), atol=2e-7)
+    with torch.no_grad():  # a tensor that requires grad, under no_grad (a rollout's parameters)
+        assert torch.allclose(fast_tanh(x), ref, atol=2e-7)
+    with torch.inference_mode():
+        assert torch.allclose(fast_tanh(x.detach()), ref, atol=2e-7)
     x64 = x.detach().double()
     assert torch.equal(fast_tanh(x64), torch.tanh(x64))  # not float32: torch's own
 
