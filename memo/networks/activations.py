@@ -4,8 +4,8 @@ goes").
 torch 2.13's CPU tanh is slow on this project's machines: 520-800 us for a [1472, 128] float32
 tensor on one thread, against numpy's 98 us and torch's own sigmoid 85-120 us (every ATen CPU
 capability alike: AVX512, AVX2, DEFAULT). NerveNet takes a tanh of every node's state three
-times per propagation step; with numpy's its minibatch forward + backward takes 0.93-0.97 of
-the time and its rollout forward 0.92-1.00 (`benchmarks/graph_speed.py`). numpy's tanh is within
+times per propagation step; with numpy's its minibatch forward + backward takes 0.92-0.97 of
+the time and its rollout forward 0.88-1.00 (`benchmarks/graph_speed.py`, two runs). numpy's tanh is within
 6e-8 of torch's (both about 1 ulp); the backward is torch's own `tanh_backward` of the output,
 as torch.tanh's. Used by the graph baselines only: the MLP and modular policies keep
 torch.tanh, so their runs stay bit for bit what they were.
