@@ -24,9 +24,9 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from memo.envs import load_robot, make_env
+from memo.envs import make_env
 from memo.errors import RunError
-from memo.runs import RunDir, check_robot, load_run_policy
+from memo.runs import RunDir, check_robot, load_run_policy, load_run_robot
 
 CSV_NAME = "singular_values.csv"
 CSV_COLUMNS = ("run", "type", "module", "state", "index", "singular_value", "normalised")
@@ -151,7 +151,7 @@ def run_states(path: str | Path, n: int, seed: int):
     if n < 1:
         raise RunError(f"--states must be at least 1, got {n}")
     loaded = load_modular_run(path)
-    robot = load_robot(loaded.config["robot"])
+    robot = load_run_robot(_run_dir(path).path, loaded.config)
     check_robot(robot, loaded.checkpoint["robot"]["partition"], str(loaded.path))
     env = make_env(robot, loaded.config["task"], min(n, 8), seed, loaded.config["env_options"])
     return loaded.policy, visited_states(loaded.policy, loaded.norm, env, n, seed)

@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from memo.envs import load_robot, make_env
+from memo.envs import make_env
 from memo.errors import RunError
 from memo.ppo import evaluate
-from memo.runs import RunDir, load_run_policy
+from memo.runs import RunDir, load_run_policy, load_run_robot
 
 
 def evaluate_run(
@@ -21,6 +21,7 @@ def evaluate_run(
     options: dict | None = None,
     checkpoint: str = "best_or_latest",
     normalized_noise_std: float = 0.0,
+    varying_noise_std: float = 0.0,
 ) -> dict:
     """Deterministic returns of a run's policy over `episodes` episodes of envs seeded `seed`.
 
@@ -32,15 +33,26 @@ def evaluate_run(
     normalized_noise_std: Gaussian noise of this std added to the observation after the run's
     normaliser, i.e. of that many of each entry's own std as the run measured it: sensor noise
     in the same proportion on every robot, whatever its units (seeded by `seed`).
+    varying_noise_std: raw Gaussian noise of this std (sensor units, before the normaliser, as
+    the env option obs_noise_std) on the entries that varied in training only (std >=
+    CONSTANT_STD in the run's normaliser): not on structural constants (a module's first body's
+    offset from itself reads 0 on every step), which the normaliser's 1 / std would turn into
+    hundreds of stds and then its clip (seeded by `seed`).
     """
     cfg = RunDir.existing(run_dir).read_config()
     env_options = merged_env_options(cfg["env_options"], options)
     if video is not None:
         _check_video_path(Path(video))  # before the evaluation: nothing is written for nothing
-    robot = load_robot(cfg["robot"])
+    robot = load_run_robot(run_dir, cfg)
     loaded = load_run_policy(run_dir, robot, checkpoint)
     env = make_env(robot, cfg["task"], min(episodes, 8), seed, env_options)
-    norm = loaded.norm if not normalized_noise_std else _noisy(loaded.norm, normalized_noise_std, seed)
+    if normalized_noise_std and varying_noise_std:
+        raise RunError("give normalized_noise_std or varying_noise_std, not both")
+    norm = loaded.norm
+    if normalized_noise_std:
+        norm = _noisy(norm, normalized_noise_std, seed)
+    elif varying_noise_std:
+        norm = _noisy_varying(norm, varying_noise_std, seed)
     result = evaluate(env, loaded.policy, norm, episodes, seed=seed)
     result["step"] = int(loaded.checkpoint.get("global_step", 0))
     result["checkpoint"] = loaded.path.name
@@ -48,6 +60,9 @@ def evaluate_run(
         result["options"] = dict(options)
     if normalized_noise_std:
         result["normalized_noise_std"] = normalized_noise_std
+    if varying_noise_std:
+        result["varying_noise_std"] = varying_noise_std
+        result["noised_entries"] = int(varying_entries(loaded.norm).sum())
     if video is not None:
         record_video(
             make_env(robot, cfg["task"], 1, seed, env_options), loaded.policy, loaded.norm, Path(video)
@@ -65,6 +80,28 @@ def _noisy(norm, std: float, seed: int):
     def noisy(x: torch.Tensor) -> torch.Tensor:
         y = norm(x) if norm is not None else x
         return y + std * torch.randn(y.shape, generator=gen, dtype=y.dtype)
+
+    return noisy
+
+
+CONSTANT_STD = 1e-3  # an entry whose std in training stayed below this is a constant, not a sensor
+
+
+def varying_entries(norm) -> np.ndarray:
+    """[obs_dim] bool: the entries whose std in the run's normaliser is at least CONSTANT_STD.
+    (On the centipede the structural constants measure ~2e-5, the varying entries 0.01-6.)"""
+    return np.sqrt(norm.var) >= CONSTANT_STD
+
+
+def _noisy_varying(norm, std: float, seed: int):
+    """Raw Gaussian noise of `std` on the varying entries (`varying_entries`), then `norm`."""
+    if not (std > 0 and np.isfinite(std)):
+        raise RunError(f"varying_noise_std must be a finite number > 0, got {std}")
+    gen = torch.Generator().manual_seed(seed)
+    mask = torch.as_tensor(varying_entries(norm), dtype=torch.float32)
+
+    def noisy(x: torch.Tensor) -> torch.Tensor:
+        return norm(x + std * mask * torch.randn(x.shape, generator=gen, dtype=x.dtype))
 
     return noisy
 

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from memo.envs import load_robot, make_env, robot_family
+from memo.envs import make_env, robot_family
 from memo.errors import RunError
 from memo.networks import NetConfig, build_policy, policy_config
 from memo.normalize import RunningNorm
@@ -34,6 +34,7 @@ from memo.runs import (
     check_robot,
     global_rng_states,
     load_run_policy,
+    load_run_robot,
     restore_global_rng_states,
     robot_record,
     save_torch,
@@ -519,7 +520,7 @@ def imitate(
     --resume only and is deleted once the last iteration's checkpoint is written (75 MB per claw
     imitation), unless `keep_dagger_data`."""
     teacher = load_run_policy(expert_dir)
-    robot = load_robot(teacher.config["robot"])
+    robot = load_run_robot(expert_dir, teacher.config)
     check_robot(robot, teacher.checkpoint["robot"]["partition"], str(teacher.path))
     task, options = teacher.config["task"], teacher.config["env_options"]
     run = RunDir.open(out, resume)

@@ -7,8 +7,12 @@ itself broke 7 of the 12-leg centipede's 70 joints). The conditions are fixed he
 the table's header, so every experiment reads the same way:
 
 - clean: the task as the run trained on it.
-- obs noise: Gaussian noise of std OBS_NOISE_STD on every raw observation entry (EnvOptions
-  adds it before the run's frozen normaliser): the same noise in sensor units on every robot.
+- sensor noise: Gaussian noise of std OBS_NOISE_STD on every raw observation entry that varied
+  in training (before the run's frozen normaliser): the same noise in sensor units on every
+  robot. Not on the entries that never varied (memo.evaluate.varying_entries: structural
+  constants, such as a module's first body's offset from itself), which the normaliser's
+  1 / std (its eps 1e-8: x 500) would turn into its clip, +-10 (until 2026-12-23 it did: on the
+  centipede 6 -> 12 that noise alone took MeMo from 130 to 46; experiments/noise_sensitivity.py).
 - relative obs noise: Gaussian noise of RELATIVE_NOISE_STD of each entry's own std (as the run's
   normaliser measured it), added after normalising: the same proportion on every robot, whatever
   its units (a swimmer's entries are far smaller than a centipede's).
@@ -70,6 +74,7 @@ class Condition:
     description: str
     options: dict  # env options merged over the run's
     normalized_noise_std: float = 0.0  # noise after the run's normaliser (memo.evaluate)
+    varying_noise_std: float = 0.0  # raw noise on the entries that varied in training (memo.evaluate)
 
 
 def broken_joints(joints: tuple[str, ...] | list[str], seed: int) -> tuple[str, ...]:
@@ -92,9 +97,11 @@ def conditions(
     return [
         Condition("clean", "the task as trained", {}),
         Condition(
-            f"obs noise {OBS_NOISE_STD:g}",
-            f"Gaussian noise, std {OBS_NOISE_STD:g}, on every raw observation entry",
-            {"obs_noise_std": OBS_NOISE_STD},
+            f"sensor noise {OBS_NOISE_STD:g}",
+            f"Gaussian noise, std {OBS_NOISE_STD:g}, on every raw observation entry that varied in "
+            "training (its std in the run's normaliser at least 0.001), not on structural constants",
+            {},
+            varying_noise_std=OBS_NOISE_STD,
         ),
         Condition(
             f"obs noise {RELATIVE_NOISE_STD:g} std",
@@ -128,7 +135,10 @@ def cache_key(condition: Condition, step: int, episodes: int, seed: int) -> str:
     relative = (
         f"|normalized_noise={condition.normalized_noise_std:g}" if condition.normalized_noise_std else ""
     )
-    return f"{condition.name}|step={step}|episodes={episodes}|seed={seed}|{CHECKPOINT}|{options}{relative}"
+    varying = f"|varying_noise={condition.varying_noise_std:g}" if condition.varying_noise_std else ""
+    return (
+        f"{condition.name}|step={step}|episodes={episodes}|seed={seed}|{CHECKPOINT}|{options}{relative}{varying}"
+    )
 
 
 def _read_cache(path: Path) -> dict:
@@ -159,7 +169,7 @@ def _evaluate(run_dir: Path, episodes: int, seed: int, cond: Condition) -> dict:
 
     return evaluate_run(
         run_dir, episodes, seed, options=cond.options, checkpoint=CHECKPOINT,
-        normalized_noise_std=cond.normalized_noise_std,
+        normalized_noise_std=cond.normalized_noise_std, varying_noise_std=cond.varying_noise_std,
     )  # fmt: skip
 
 

@@ -30,6 +30,7 @@ from memo.runs.lifecycle import (  # noqa: F401
     checkpoint_state,
     load_run_checkpoint,
     load_run_policy,
+    load_run_robot,
     robot_record,
     run_ppo,
     start_or_resume,

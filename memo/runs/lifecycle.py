@@ -10,7 +10,7 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-from memo.envs import robot_family
+from memo.envs import load_robot, robot_family
 from memo.errors import RunError
 from memo.networks import NetConfig, PolicyConfig, build_policy
 from memo.normalize import RunningNorm
@@ -168,6 +168,43 @@ class LoadedPolicy(RunCheckpoint):
     @property
     def policy_config(self) -> PolicyConfig:
         return self.policy.cfg
+
+
+def load_run_robot(run_dir: str | Path, config: dict):
+    """The robot a run was made on, from the run's own copy (RUN/robot, RunDir.write_robot), so
+    that a run evaluates, teaches and is analysed wherever its folder goes (a clone, another
+    machine: its config's robot path is absolute) and whatever became of the file it was made
+    from. A built robot is rebuilt from its resolved spec.yaml, which gives the run's robot.xml
+    exactly; if this morphogen builds it differently now, the run's robot.xml is loaded instead
+    (MJCF keeps ~7 digits: within ~1e-6 of what was trained) with a warning. An imported robot is
+    its robot.xml and partition.json. A run without a copy: the path its config records."""
+    own = Path(run_dir) / "robot"
+    if (own / "spec.yaml").is_file():
+        robot = load_robot(own / "spec.yaml")
+        stored = own / "robot.xml"
+        if stored.is_file() and robot.xml != stored.read_text():
+            robot = _robot_from_stored_xml(robot, own)
+        return robot
+    if (own / "robot.xml").is_file() and (own / "partition.json").is_file():
+        return load_robot(own)
+    return load_robot(config["robot"])
+
+
+def _robot_from_stored_xml(rebuilt, own: Path):
+    import warnings
+
+    import mujoco
+
+    from morphogen.build.assemble import BuiltRobot
+    from morphogen.partition import Partition
+
+    warnings.warn(
+        f"{own / 'spec.yaml'} builds a robot.xml other than the run's {own / 'robot.xml'} (morphogen "
+        "changed since the run); using the run's robot.xml",
+        stacklevel=3,
+    )
+    mjspec = mujoco.MjSpec.from_string((own / "robot.xml").read_text())
+    return BuiltRobot(spec=rebuilt.spec, mjspec=mjspec, partition=Partition.load(own / "partition.json"))
 
 
 CHECKPOINT_CHOICES = ("best_or_latest", "latest")

@@ -3,20 +3,23 @@ rl-mlp, one seed, a few PPO updates): every condition for every method, the same
 for all, the cache, a condition that changes the return, bad options, unfinished jobs."""
 
 import csv
+import importlib.util
 import json
+import shutil
 from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
 
 from memo.cli import app
-from memo.envs import load_robot
+from memo.envs import load_robot, make_env
 from memo.errors import RunError
-from memo.evaluate import evaluate_run
+from memo.evaluate import evaluate_run, varying_entries
 from memo.experiments import load_experiment
 from memo.experiments import robustness as rb
 from memo.experiments.plan import plan
 from memo.experiments.runner import DONE_MARKER, JobResult, code_commit
+from memo.runs import load_run_checkpoint, load_run_robot
 
 ROOT = Path(__file__).resolve().parents[2]
 SPEC = """\
@@ -32,7 +35,7 @@ scales:
 """
 EPISODES = 4
 CONDITIONS = (
-    "clean", "obs noise 0.05", "obs noise 0.25 std", "no joint velocities", "actuators 50%", "broken joints 10%"
+    "clean", "sensor noise 0.05", "obs noise 0.25 std", "no joint velocities", "actuators 50%", "broken joints 10%"
 )  # fmt: skip
 
 
@@ -151,6 +154,66 @@ def test_conditions_change_the_return_of_a_trained_policy(experiment, first):
         assert noisy[0]["eval_return"] == pytest.approx(by[method, "obs noise 0.25 std"], abs=1e-4)
     with pytest.raises(RunError, match="normalized_noise_std must be a finite number > 0"):
         evaluate_run(run, EPISODES, normalized_noise_std=-1.0)
+
+
+def test_sensor_noise_spares_the_structural_constants(experiment, first):
+    _, _, _, root = experiment
+    by = {(r["method"], r["condition"]): float(r["eval_return"]) for r in _rows(root)}
+    structure = make_env(
+        load_robot(ROOT / "robots/centipede-6.yaml"), "locomotion-frozen", 1, 0
+    ).observation_structure
+    first_joints = [m.joint_ids[0] for m in structure.modules]
+    offsets = structure.local_index[first_joints][:, -3:]  # p_first - p_body of a module's first body: 0
+    for method, run in _transfer_dirs(root).items():
+        varying = varying_entries(load_run_checkpoint(run, checkpoint="latest").norm)
+        assert not varying[offsets].any() and varying[structure.global_slice].any()
+        noisy = [evaluate_run(run, EPISODES, checkpoint="latest", varying_noise_std=0.05) for _ in range(2)]
+        assert noisy[0]["eval_return"] == noisy[1]["eval_return"]  # seeded
+        assert noisy[0]["noised_entries"] == varying.sum() < structure.size
+        assert noisy[0]["eval_return"] == pytest.approx(by[method, "sensor noise 0.05"], abs=1e-4)
+        everywhere = evaluate_run(run, EPISODES, checkpoint="latest", options={"obs_noise_std": 0.05})
+        assert everywhere["eval_return"] != noisy[0]["eval_return"]
+    with pytest.raises(RunError, match="not both"):
+        evaluate_run(run, EPISODES, normalized_noise_std=0.1, varying_noise_std=0.1)
+    with pytest.raises(RunError, match="varying_noise_std must be a finite number > 0"):
+        evaluate_run(run, EPISODES, varying_noise_std=float("nan"))
+
+
+def test_noise_sensitivity_script_splits_the_noise_by_field(experiment):
+    _, _, _, root = experiment
+    spec = importlib.util.spec_from_file_location("noise", ROOT / "experiments/noise_sensitivity.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    run = _transfer_dirs(root)["memo"]
+    rows = {r["noise on"]: r for r in script.sensitivity(run, 0.05, EPISODES)}
+    varying = varying_entries(load_run_checkpoint(run, checkpoint="latest").norm)
+    assert rows["every varying entry"]["entries"] == varying.sum()
+    assert rows["every varying entry"]["eval_return"] == pytest.approx(
+        evaluate_run(run, EPISODES, checkpoint="latest", varying_noise_std=0.05)["eval_return"], abs=1e-4
+    )  # the same noise as the robustness table's sensor noise, masked the same way
+    offsets = rows["joint body_position"]
+    n_joints = len(load_robot(ROOT / "robots/centipede-6.yaml").partition.joints)
+    assert offsets["entries"] == 3 * n_joints and offsets["z"].max() > 100  # constants: ~500 of their std
+    assert "joint body_position, varying entries" in rows and "joint angle, varying entries" not in rows
+    assert "| every varying entry |" in script.markdown(run, list(rows.values()), 0.05)
+
+
+def test_a_moved_run_evaluates_on_its_own_copy_of_the_robot(experiment, tmp_path):
+    _, _, _, root = experiment
+    run = _transfer_dirs(root)["memo"]
+    clean = evaluate_run(run, EPISODES, checkpoint="latest")
+    moved = tmp_path / "moved"
+    shutil.copytree(run, moved)
+    config = moved / "config.yaml"
+    config.write_text(config.read_text().replace(str(ROOT / "robots"), "/nowhere/robots"))
+    assert "/nowhere/robots/centipede-6.yaml" in config.read_text()
+    assert evaluate_run(moved, EPISODES, checkpoint="latest")["eval_return"] == clean["eval_return"]
+    # a robot.xml this morphogen would not build from the run's spec.yaml: the run's own is used
+    xml = moved / "robot" / "robot.xml"
+    xml.write_text(xml.read_text().replace('name="seg1"', 'name="seg1_then"', 1))
+    with pytest.warns(UserWarning, match="builds a robot.xml other than the run's"):
+        robot = load_run_robot(moved, {})
+    assert "seg1_then" in robot.xml and robot.spec.name == "centipede-6"
 
 
 def test_memo_eval_keeps_its_checkpoint_and_latest_is_a_choice(experiment):
