@@ -4,8 +4,10 @@ GEMM bound (docs/BASELINES.md, "Where NerveNet's time goes").
 
     .venv/bin/python benchmarks/graph_speed.py [--robots centipede-6 centipede-12] [--compile]
 
-  current     NerveNetPolicy (memo/networks/graph.py): its tanh by numpy (memo.networks.activations)
-  torch-tanh  the same code with torch.tanh (activations.NUMPY_TANH False; torch's GRUCell)
+  current     NerveNetPolicy (memo/networks/graph.py): torch.tanh, torch's GRUCell
+  numpy-tanh  the same weights, every tanh (encoders, messages, the GRU's candidate) by numpy
+              (what the policy used from 2026-12-21 to 12-23: faster on that AVX512 machine, not
+              on an AVX2 one, and numpy picks its kernel by CPU; docs/BASELINES.md)
   dense       the same weights; the two message layers as one, index_add / cat as dense
               adjacency matmuls, torch.tanh (its states are checked equal to the current's, 1e-5)
   compiled    torch.compile of node_states (--compile; inductor needs a C++ compiler, ~1.5 min)
@@ -22,8 +24,6 @@ from pathlib import Path
 import numpy as np
 import torch
 import torch.nn.functional as F
-
-from memo.networks import activations
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -76,12 +76,10 @@ def main() -> None:
         pol = build_policy(policy_config("nervenet", env, NetConfig()))
         obs, rollout_obs = torch.randn(64, env.obs_dim), torch.randn(8, env.obs_dim)
         # label -> (node-states function, numpy tanh on)
-        rows = {"current": (pol.node_states, True), "torch-tanh": (torch_gru_states(pol), False)}
-        rows["dense"] = (dense_variant(pol), False)
+        rows = {"current": pol.node_states, "numpy-tanh": numpy_tanh_states(pol), "dense": dense_variant(pol)}
         if args.compile:
-            rows["compiled"] = (torch.compile(pol.node_states, dynamic=False), True)
-        for label, (fn, numpy_tanh) in rows.items():
-            activations.NUMPY_TANH = numpy_tanh
+            rows["compiled"] = torch.compile(pol.node_states, dynamic=False)
+        for label, fn in rows.items():
             diff = (fn(obs) - pol.node_states(obs)).abs().max().item()
             assert diff < 1e-5, f"{label}: states differ by {diff}"
 
@@ -104,23 +102,50 @@ def main() -> None:
                 ratio = float(np.median(np.array(ts) / base))
                 flops = f"{work / med:5.0f} GFLOP/s" if what == "minibatch" else ""
                 print(f"  {what:<9} {label:<10} {med * 1e3:7.2f} ms {flops:>13}  {ratio:.2f} of current")
-    activations.NUMPY_TANH = True
 
 
-def torch_gru_states(pol):
-    """node_states as before memo.networks.activations: torch's GRUCell (run with NUMPY_TANH
-    False, so the messages' and encoders' tanh are torch's too)."""
+class NumpyTanh(torch.autograd.Function):
+    """tanh by numpy (float32 CPU), backward torch's own tanh_backward of the output."""
+
+    @staticmethod
+    def forward(ctx, x: torch.Tensor) -> torch.Tensor:
+        y = torch.from_numpy(np.tanh(x.detach().numpy()))
+        ctx.save_for_backward(y)
+        return y
+
+    @staticmethod
+    def backward(ctx, grad: torch.Tensor) -> torch.Tensor:
+        (y,) = ctx.saved_tensors
+        return torch.ops.aten.tanh_backward(grad, y)
+
+
+def numpy_tanh_states(pol):
+    """node_states with every tanh by numpy: the encoders', the messages' and the GRU candidate's
+    (torch's gru_cell written out: the same products, gates and update)."""
+    tanh = NumpyTanh.apply
+
+    def gru(x, h, cell):
+        i_r, i_z, i_n = F.linear(x, cell.weight_ih, cell.bias_ih).chunk(3, 1)
+        h_r, h_z, h_n = F.linear(h, cell.weight_hh, cell.bias_hh).chunk(3, 1)
+        reset, update = torch.sigmoid(i_r + h_r), torch.sigmoid(i_z + h_z)
+        new = tanh(i_n + reset * h_n)
+        return new + update * (h - new)
 
     def states(obs):
         B, H = obs.shape[0], pol.hidden
-        h = pol.initial_states(obs)
+        parts = []
+        for i, t in enumerate(pol.types):
+            nodes = getattr(pol, f"_nodes_{i}")
+            x = obs[:, getattr(pol, f"_cols_{i}")].view(B, len(nodes), -1)
+            parts.append(tanh(pol.node_types[t].encoder(x)))
+        h = torch.cat(parts, dim=1).index_select(1, pol._node_order)
         N = h.shape[1]
         for _ in range(pol.steps):
-            down = torch.tanh(pol.messages["down"](h)).index_select(1, pol._parent)
-            up = torch.tanh(pol.messages["up"](h[:, 1:]))
+            down = tanh(pol.messages["down"](h)).index_select(1, pol._parent)
+            up = tanh(pol.messages["up"](h[:, 1:]))
             agg = torch.zeros_like(h).index_add(1, pol._parent, up)
             agg = torch.cat([agg[:, :1], agg[:, 1:] + down], dim=1) * pol._inv_degree
-            h = pol.update(agg.reshape(B * N, H), h.reshape(B * N, H)).view(B, N, H)
+            h = gru(agg.reshape(B * N, H), h.reshape(B * N, H), pol.update).view(B, N, H)
         return h
 
     return states
@@ -128,14 +153,12 @@ def torch_gru_states(pol):
 
 def alternate(rows, call, rounds: int, reps: int) -> dict[str, list[float]]:
     """CPU seconds per call of each row, rounds in rotating order (after one warm-up each)."""
-    for fn, numpy_tanh in rows.values():
-        activations.NUMPY_TANH = numpy_tanh
+    for fn in rows.values():
         call(fn)
     times: dict[str, list[float]] = {k: [] for k in rows}
     order = list(rows.items())
     for r in range(rounds):
-        for label, (fn, numpy_tanh) in order[r % len(order) :] + order[: r % len(order)]:
-            activations.NUMPY_TANH = numpy_tanh
+        for label, fn in order[r % len(order) :] + order[: r % len(order)]:
             t = time.process_time()
             for _ in range(reps):
                 call(fn)

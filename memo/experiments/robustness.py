@@ -136,9 +136,7 @@ def cache_key(condition: Condition, step: int, episodes: int, seed: int) -> str:
         f"|normalized_noise={condition.normalized_noise_std:g}" if condition.normalized_noise_std else ""
     )
     varying = f"|varying_noise={condition.varying_noise_std:g}" if condition.varying_noise_std else ""
-    return (
-        f"{condition.name}|step={step}|episodes={episodes}|seed={seed}|{CHECKPOINT}|{options}{relative}{varying}"
-    )
+    return f"{condition.name}|step={step}|episodes={episodes}|seed={seed}|{CHECKPOINT}|{options}{relative}{varying}"
 
 
 def _read_cache(path: Path) -> dict:

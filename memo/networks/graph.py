@@ -29,7 +29,6 @@ import numpy as np
 import torch
 from torch import nn
 
-from memo.networks.activations import FastTanh, fast_tanh, gru_cell
 from memo.networks.config import PolicyConfig
 from memo.networks.mlp import mlp
 
@@ -91,7 +90,7 @@ class NodeNets(nn.Module):
     def __init__(self, in_dim: int, hidden: int, decoder: bool):
         super().__init__()
         self.encoder = _linear(in_dim, hidden, math.sqrt(2))
-        self.decoder = mlp([hidden, hidden, 1], out_gain=0.01, tanh=FastTanh) if decoder else None
+        self.decoder = mlp([hidden, hidden, 1], out_gain=0.01) if decoder else None
 
 
 class BodyGraphPolicy(nn.Module):
@@ -186,7 +185,7 @@ class NerveNetPolicy(BodyGraphPolicy):
         for i, t in enumerate(self.types):
             nodes = getattr(self, f"_nodes_{i}")
             x = obs[:, getattr(self, f"_cols_{i}")].view(B, len(nodes), -1)
-            parts.append(fast_tanh(self.node_types[t].encoder(x)))
+            parts.append(torch.tanh(self.node_types[t].encoder(x)))
         return torch.cat(parts, dim=1).index_select(1, self._node_order)
 
     def node_states(self, obs: torch.Tensor) -> torch.Tensor:
@@ -195,11 +194,11 @@ class NerveNetPolicy(BodyGraphPolicy):
         h = self.initial_states(obs)  # [B, N, H]
         N = h.shape[1]
         for _ in range(self.steps):
-            down = fast_tanh(self.messages["down"](h)).index_select(1, self._parent)  # [B, J, H]
-            up = fast_tanh(self.messages["up"](h[:, 1:]))  # [B, J, H] from each child
+            down = torch.tanh(self.messages["down"](h)).index_select(1, self._parent)  # [B, J, H]
+            up = torch.tanh(self.messages["up"](h[:, 1:]))  # [B, J, H] from each child
             agg = torch.zeros_like(h).index_add(1, self._parent, up)
             agg = torch.cat([agg[:, :1], agg[:, 1:] + down], dim=1) * self._inv_degree
-            h = gru_cell(agg.reshape(B * N, H), h.reshape(B * N, H), self.update).view(B, N, H)
+            h = self.update(agg.reshape(B * N, H), h.reshape(B * N, H)).view(B, N, H)
         return h
 
     def action_mean(self, obs: torch.Tensor) -> torch.Tensor:

@@ -10,11 +10,8 @@ from torch import nn
 from memo.networks.config import PolicyConfig
 
 
-def mlp(
-    sizes: list[int], out_gain: float = 1.0, act_out: bool = False, tanh: type[nn.Module] = nn.Tanh
-) -> nn.Sequential:
-    """Tanh MLP with orthogonal init (gain sqrt 2 hidden, `out_gain` last), zero biases; `tanh`
-    the activation's module (memo.networks.activations.FastTanh: the graph baselines')."""
+def mlp(sizes: list[int], out_gain: float = 1.0, act_out: bool = False) -> nn.Sequential:
+    """Tanh MLP with orthogonal init (gain sqrt 2 hidden, `out_gain` last), zero biases."""
     layers: list[nn.Module] = []
     for i, (a, b) in enumerate(zip(sizes[:-1], sizes[1:], strict=True)):
         last = i == len(sizes) - 2
@@ -23,7 +20,7 @@ def mlp(
         nn.init.zeros_(lin.bias)
         layers.append(lin)
         if not last or act_out:
-            layers.append(tanh())
+            layers.append(nn.Tanh())
     return nn.Sequential(*layers)
 
 
