@@ -1,26 +1,45 @@
 #!/usr/bin/env bash
-# The whole experiment matrix of docs/EXPERIMENTS.md at the cpu scale, then the overview across
-# every spec; rerun to resume (`memo experiment run` reuses finished jobs and resumes interrupted
-# ones).
+# The whole experiment matrix of docs/EXPERIMENTS.md at the cpu scale, stage by stage, then the
+# overview across every spec; rerun to resume (`memo experiment run` reuses finished jobs and
+# resumes interrupted ones, so a finished stage takes seconds).
 #   [MEMO_RUNS=DIR] experiments/run_matrix.sh
 # Runs go to $MEMO_RUNS/<experiment>/cpu (default experiments/runs, committed: docs/EXPERIMENTS.md), the overview to
 # $MEMO_RUNS/OVERVIEW.md. `benchmarks/matrix_cost.py --runs $MEMO_RUNS` says what is left.
+#
+# A session here gives about 5 core-hours and ends after 2-3 hours, so the order is what the
+# issue asks for first, the cheapest rows first: the further pairs' and task transfers' main
+# comparison (MeMo, RL (MLP), RL (Modular)), then their graph baselines (NerveNet, MetaMorph:
+# more than half of the matrix; one centipede-6 and one claw-4 pretraining serve every further
+# spec of the robot, cheapest transfers first), then the four pairs complete (worm and hybrid
+# from their experts, the ablations), then the rest. Each stage is one invocation over its
+# specs, method by method or spec by spec: a core that one spec's dependencies leave idle takes
+# another spec's job (two invocations for one stage left a core idle 24% of 45 minutes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=${MEMO_RUNS:-experiments/runs}
-# Every spec in one invocation, method by method across them (`--order method`): every spec's
-# experts, then every spec's MeMo, RL (MLP), RL (Modular), then the pairs' ablations, then the
-# graph baselines (more than half of the matrix's cost), so each spec's main comparison is done
-# first; a session here ends after 2-3 hours and the next resumes. One invocation, not one per
-# group: a core that one spec's dependencies leave idle takes another spec's job (two
-# invocations in a row left a core idle for the first's last jobs: 24% of 45 minutes).
 pairs=(experiments/centipede-6-to-12.yaml experiments/worm-6-to-10.yaml experiments/hybrid-6-to-10.yaml
        experiments/claw-4-to-5.yaml experiments/swimmer-6-to-12.yaml)
-further=(experiments/centipede-6-to-24.yaml experiments/centipede-6-to-4.yaml experiments/centipede-6-to-12-broken.yaml
-         experiments/claw-4-to-3.yaml experiments/centipede-6-task-transfer.yaml experiments/claw-4-cube-to-sphere.yaml
-         experiments/claw-4-to-5-log-std-0.yaml experiments/claw-4-to-3-log-std-0.yaml
-         experiments/claw-4-cube-to-sphere-log-std-0.yaml experiments/claw-4-to-5-pooled.yaml
-         experiments/ref-hybrid-6-to-10.yaml experiments/ref-worm-6-to-10.yaml)
-echo "== $(date -u +%FT%TZ) ${#pairs[@]} pairs and ${#further[@]} further specs, method by method -> $runs"
-.venv/bin/memo experiment run "${pairs[@]}" "${further[@]}" --scale cpu --runs "$runs" --order method
-.venv/bin/memo experiment report "${pairs[@]}" "${further[@]}" --scale cpu --runs "$runs" > /dev/null
+centipede_further=(experiments/centipede-6-to-4.yaml experiments/centipede-6-to-12-broken.yaml
+                   experiments/centipede-6-task-transfer.yaml experiments/centipede-6-to-24.yaml)
+claw_further=(experiments/claw-4-to-3.yaml experiments/claw-4-cube-to-sphere.yaml)
+diagnostic=(experiments/claw-4-to-5-log-std-0.yaml experiments/claw-4-to-3-log-std-0.yaml
+            experiments/claw-4-cube-to-sphere-log-std-0.yaml experiments/claw-4-to-5-pooled.yaml
+            experiments/ref-hybrid-6-to-10.yaml experiments/ref-worm-6-to-10.yaml)
+main=(--methods memo --methods rl-mlp --methods rl-modular)
+graph=(--methods nervenet --methods metamorph)
+
+stage() {  # stage TITLE ARGS...: one `memo experiment run` over the specs and options in ARGS
+  echo "== $(date -u +%FT%TZ) $1 -> $runs"
+  shift
+  .venv/bin/memo experiment run "$@" --scale cpu --runs "$runs"
+}
+stage "the further pairs and task transfers: MeMo, RL (MLP), RL (Modular)" \
+  "${centipede_further[@]}" "${claw_further[@]}" --order method "${main[@]}"
+stage "their graph baselines, centipede (one centipede-6 pretraining; centipede-4 first)" \
+  "${centipede_further[@]}" --order spec "${graph[@]}"
+stage "their graph baselines, claw (one claw-4 pretraining)" "${claw_further[@]}" --order spec "${graph[@]}"
+stage "the four pairs and the swimmer, every method" "${pairs[@]}" --order method
+stage "the diagnostic and reference-layout specs" "${diagnostic[@]}" --order method
+all=("${pairs[@]}" "${centipede_further[@]}" "${claw_further[@]}" "${diagnostic[@]}")
+stage "anything left" "${all[@]}" --order method
+.venv/bin/memo experiment report "${all[@]}" --scale cpu --runs "$runs" > /dev/null
