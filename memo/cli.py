@@ -518,19 +518,59 @@ def eval_(
     episodes: int = typer.Option(10),
     video: Path = typer.Option(None, help="write one episode as .mp4 (needs imageio-ffmpeg) or .gif"),
     seed: int = typer.Option(12_345),
+    checkpoint: str = typer.Option(
+        "best_or_latest",
+        help="best_or_latest (best.pt where the run kept one) or latest (what it ended with)",
+    ),
+    sensor_noise: float = typer.Option(
+        0.0, help="raw Gaussian noise of this std on the entries that varied in training (docs/ROBUSTNESS.md)"
+    ),
+    obs_noise: float = typer.Option(0.0, help="raw Gaussian noise of this std on every observation entry"),
+    relative_noise: float = typer.Option(0.0, help="noise of this many of each entry's own std"),
+    no_joint_velocities: bool = typer.Option(False, "--no-joint-velocities", help="joint velocities read 0"),
+    actuator_strength: float = typer.Option(1.0, help="every actuator at this fraction of its strength"),
+    broken_joint: list[str] = typer.Option(
+        None, help="a joint (partition name) without its actuator; repeat the flag for more"
+    ),
 ):
-    """Deterministic return (and the paper's return without the action penalty) of a run."""
+    """Deterministic return (and the paper's return without the action penalty) of a run, as
+    trained or under the robustness conditions (no further training; docs/ROBUSTNESS.md)."""
     from memo.evaluate import evaluate_run
 
+    options = {"obs_noise_std": obs_noise} if obs_noise else {}
+    if no_joint_velocities:
+        options["drop_joint_velocities"] = True
+    if actuator_strength != 1.0:
+        options["actuator_strength"] = actuator_strength
+    if broken_joint:
+        options["broken_joints"] = list(broken_joint)
     try:
-        r = evaluate_run(run, episodes, seed, video)
+        r = evaluate_run(
+            run, episodes, seed, video, options or None, checkpoint,
+            normalized_noise_std=relative_noise, varying_noise_std=sensor_noise,
+        )  # fmt: skip
     except RunError as err:
         _fail(err)
     success = f"  success {r['success_rate']:.0%}" if "success_rate" in r else ""
     typer.echo(
         f"return {r['return']:.3f} +- {r['return_std']:.3f}  eval_return {r['eval_return']:.3f}{success}  "
-        f"({r['episodes']} episodes, step {r['step']})"
+        f"({r['episodes']} episodes, {r['checkpoint']}, step {r['step']})"
     )
+    under = _conditions(r)
+    if under:
+        typer.echo(f"under {under}")
+
+
+def _conditions(result: dict) -> str:
+    """What an evaluation ran under, besides the task as trained (empty: nothing)."""
+    parts = [f"{k}={v}" for k, v in result.get("options", {}).items()]
+    if "varying_noise_std" in result:
+        parts.append(
+            f"sensor noise {result['varying_noise_std']:g} on {result['noised_entries']} varying entries"
+        )
+    if "normalized_noise_std" in result:
+        parts.append(f"noise of {result['normalized_noise_std']:g} of each entry's std")
+    return ", ".join(parts)
 
 
 @app.command()

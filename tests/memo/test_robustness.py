@@ -198,6 +198,28 @@ def test_noise_sensitivity_script_splits_the_noise_by_field(experiment):
     assert "| every varying entry |" in script.markdown(run, list(rows.values()), 0.05)
 
 
+def test_memo_eval_takes_the_conditions_from_the_command_line(experiment, first):
+    _, _, _, root = experiment
+    run = _transfer_dirs(root)["memo"]
+    by = {
+        (r["method"], r["condition"]): float(r["eval_return"]) for r in _rows(root) if r["method"] == "memo"
+    }
+    common = ("eval", run, "--episodes", EPISODES, "--checkpoint", "latest")
+    r = _cli(*common, "--sensor-noise", 0.05)
+    assert r.exit_code == 0, r.output
+    assert f"eval_return {by['memo', 'sensor noise 0.05']:.3f}" in r.output and "latest.pt" in r.output
+    assert "under sensor noise 0.05 on " in r.output and " varying entries" in r.output
+    joint = load_robot(ROOT / "robots/centipede-6.yaml").partition.joints[0]
+    r = _cli(*common, "--actuator-strength", 0.5, "--broken-joint", joint, "--no-joint-velocities")
+    assert r.exit_code == 0, r.output
+    assert f"under drop_joint_velocities=True, actuator_strength=0.5, broken_joints=['{joint}']" in r.output
+    clean = _cli(*common)
+    assert f"eval_return {by['memo', 'clean']:.3f}" in clean.output and "under" not in clean.output
+    bad = _cli(*common, "--broken-joint", "no/such/joint")
+    assert bad.exit_code == 1 and "are not actuated joints" in bad.output
+    assert "must be a finite number > 0" in _cli(*common, "--sensor-noise", -1).output
+
+
 def test_a_moved_run_evaluates_on_its_own_copy_of_the_robot(experiment, tmp_path):
     _, _, _, root = experiment
     run = _transfer_dirs(root)["memo"]
