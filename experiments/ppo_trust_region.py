@@ -1,0 +1,79 @@
+"""How far one PPO update moves a policy: the approx. KL and clip fraction of every minibatch of
+the first update, epoch by epoch, for a MeMo transfer (a fresh master over frozen modules) and
+for RL (MLP) from scratch, with the matrix job's settings (docs/MEMO.md, "PPO's trust region in
+the transfer").
+
+    .venv/bin/python experiments/ppo_trust_region.py memo [--from IMITATION_RUN] [--to ROBOT]
+    .venv/bin/python experiments/ppo_trust_region.py mlp [--to ROBOT]
+
+Defaults: the centipede 6 -> 12 matrix's seed-0 imitation and robots/centipede-12.yaml, one
+rollout of 8 x 256 steps, 32 minibatches, 10 epochs, seed 0 (as `memo experiment run` writes
+the job; the run goes to a temporary folder). The statistics are PPO's own (memo.ppo
+policy_loss: approx. KL (ratio - 1) - log ratio, clip fraction |ratio - 1| > 0.2), one per
+minibatch, in the order the update takes them. About a minute of one core each.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+from pathlib import Path
+
+import torch
+
+ROOT = Path(__file__).resolve().parents[1]
+IMITATION = ROOT / "experiments/runs/centipede-6-to-12/cpu/pretrain/seed0/memo"
+SETTINGS = ["--task", "locomotion-frozen", "--steps", "2048", "--num-envs", "8", "--num-steps", "256"]
+SETTINGS += ["--minibatches", "32", "--seed", "0", "--quiet"]
+
+
+def first_update_stats(args: list[str]) -> torch.Tensor:
+    """[epochs x minibatches, 4] STAT_NAMES of the first update of the `memo` command `args`."""
+    from typer.testing import CliRunner
+
+    import memo.ppo as ppo
+    from memo.cli import app
+
+    seen: list[torch.Tensor] = []
+    backward = ppo.PPO._backward
+
+    def recording(self, mb):
+        stats = backward(self, mb)
+        seen.append(stats.detach().clone())
+        return stats
+
+    ppo.PPO._backward = recording
+    try:
+        result = CliRunner().invoke(app, args)
+    finally:
+        ppo.PPO._backward = backward
+    if result.exit_code != 0:
+        raise SystemExit(result.output)
+    return torch.stack(seen)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("kind", choices=["memo", "mlp"])
+    ap.add_argument("--from", dest="source", type=Path, default=IMITATION)
+    ap.add_argument("--to", type=Path, default=ROOT / "robots/centipede-12.yaml")
+    args = ap.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        out = ["--out", str(Path(tmp) / "run")]
+        if args.kind == "memo":
+            cmd = ["transfer", "--from", str(args.source), "--to", str(args.to), "--log-std-mode", "learned"]
+            cmd += ["--normalizer", "fresh", "--master-input", "full", "--critic-input", "full"]
+        else:
+            cmd = ["train", str(args.to), "--policy", "mlp", "--local-frame", "module"]
+        stats = first_update_stats(cmd + SETTINGS + out)
+    epochs = stats.view(10, -1, 4)  # STAT_NAMES: pg_loss, v_loss, approx_kl, clipfrac
+    print(f"{args.kind}: the first update, {epochs.shape[1]} minibatches an epoch")
+    print("| epoch | approx KL, first minibatch | mean | max | clip fraction, mean |")
+    print("| --- | --- | --- | --- | --- |")
+    for e, rows in enumerate(epochs):
+        kl, clip = rows[:, 2], rows[:, 3]
+        print(f"| {e} | {kl[0]:.4f} | {kl.mean():.4f} | {kl.max():.4f} | {clip.mean():.2f} |")
+
+
+if __name__ == "__main__":
+    main()
