@@ -176,7 +176,7 @@ def load_run_robot(run_dir: str | Path, config: dict):
     machine: its config's robot path is absolute) and whatever became of the file it was made
     from. A built robot is rebuilt from its resolved spec.yaml, which gives the run's robot.xml
     exactly; if this morphogen builds it differently now, the run's robot.xml is loaded instead
-    (MJCF keeps ~7 digits: within ~1e-6 of what was trained) with a warning. An imported robot is
+    (MJCF keeps about 7 digits: sizes and positions within ~1e-6) with a warning. An imported robot is
     its robot.xml and partition.json. A run without a copy: the path its config records."""
     own = Path(run_dir) / "robot"
     if (own / "spec.yaml").is_file():
