@@ -44,19 +44,14 @@ def field_columns(structure) -> dict[str, np.ndarray]:
 
 
 def noisy_norm(norm, columns: np.ndarray | None, std: float, seed: int):
-    """The run's normaliser after raw Gaussian noise of `std` on `columns` (None: every entry),
-    as EnvOptions.obs_noise_std adds it before the normaliser."""
-    gen = torch.Generator().manual_seed(seed)
-    mask = None
+    """The run's normaliser after raw Gaussian noise of `std` on `columns` (None: every entry)."""
+    from memo.evaluate import raw_noise_then
+
+    entries = np.ones(norm.mean.shape[0], dtype=bool)
     if columns is not None:
-        mask = torch.zeros(norm.mean.shape[0])
-        mask[torch.as_tensor(columns)] = 1.0
-
-    def fn(x: torch.Tensor) -> torch.Tensor:
-        noise = std * torch.randn(x.shape, generator=gen, dtype=x.dtype)
-        return norm(x + (noise if mask is None else noise * mask))
-
-    return fn
+        entries[:] = False
+        entries[columns] = True
+    return raw_noise_then(norm, std, seed, entries)
 
 
 def sensitivity(run_dir: Path, std: float, episodes: int) -> list[dict]:

@@ -97,8 +97,14 @@ def _noisy_varying(norm, std: float, seed: int):
     """Raw Gaussian noise of `std` on the varying entries (`varying_entries`), then `norm`."""
     if not (std > 0 and np.isfinite(std)):
         raise RunError(f"varying_noise_std must be a finite number > 0, got {std}")
+    return raw_noise_then(norm, std, seed, varying_entries(norm))
+
+
+def raw_noise_then(norm, std: float, seed: int, entries: np.ndarray):
+    """`norm` after raw Gaussian noise of `std` on the observation entries where the bool mask
+    `entries` [obs_dim] is set (seeded by `seed`; the env option obs_noise_std is all of them)."""
     gen = torch.Generator().manual_seed(seed)
-    mask = torch.as_tensor(varying_entries(norm), dtype=torch.float32)
+    mask = torch.as_tensor(entries, dtype=torch.float32)
 
     def noisy(x: torch.Tensor) -> torch.Tensor:
         return norm(x + std * mask * torch.randn(x.shape, generator=gen, dtype=x.dtype))
