@@ -110,6 +110,56 @@ def run(
 
 
 @app.command()
+def matrix(
+    matrix_path: Path = typer.Argument(..., help="matrix YAML (experiments/matrix/all.yaml)"),
+    scale: str = SCALE,
+    runs: Path = RUNS,
+    address: str = typer.Option(None, help="address of an existing Ray cluster (default: start a local one)"),
+    num_cpus: int = typer.Option(None, help="local Ray CPUs (default: all); one job per CPU"),
+    dry_run: bool = typer.Option(
+        False, "--dry-run", help="print each stage's jobs to run, in order; run nothing"
+    ),
+):
+    """Every stage of a matrix file in one Ray session, a stage's jobs before the next stage's
+    (a core a stage's last jobs leave free takes the next stage's first), then the overview
+    across its specs; rerun to resume. Runs in RUNS/<name>/<scale>, the overview in RUNS."""
+    from memo.experiments.matrix import load_matrix
+    from memo.experiments.runner import plan_stages, queue_stages, run_stages
+
+    where = runs or DEFAULT_RUNS
+    try:
+        grid = load_matrix(matrix_path)
+        if dry_run:
+            queue = queue_stages(grid.stages, plan_stages(grid.stages, scale, where))
+            typer.echo("\n".join(_stage_lines(grid.stages, queue, where)))
+            return
+
+        def progress(result, done, total):
+            state = "ok" if result.ok else f"FAILED ({result.error})"
+            console.print(f"[{done}/{total}] {result.name}: {state} in {result.wall_s:.0f} s")
+
+        for i, stage in enumerate(grid.stages, 1):
+            console.print(f"stage {i}/{len(grid.stages)}: {stage.title}")
+        for summary in run_stages(grid.stages, scale, where, address, num_cpus, progress):
+            console.print(f"{summary['experiment']}: {summary['ran']} jobs run, {summary['reused']} reused")
+        paths, specs = zip(*grid.overview, strict=True)
+        path = _report_many(list(paths), list(specs), scale, where, None, [])
+    except RunError as err:
+        _fail(err)
+    console.print(f"overview in {path}; runs in {where}")
+
+
+def _stage_lines(stages, queued, runs: Path) -> list[str]:
+    """Per stage, its title and the jobs it queues (their run folders under RUNS), in the order
+    they start."""
+    lines = []
+    for i, (stage, jobs) in enumerate(zip(stages, queued, strict=True), 1):
+        lines.append(f"stage {i}/{len(stages)}: {stage.title}: {len(jobs)} jobs to run")
+        lines += [f"  {q.key.relative_to(runs)}" for q in jobs]
+    return lines
+
+
+@app.command()
 def report(
     spec_paths: list[Path] = typer.Argument(..., help="experiment YAML(s); several: also an overview"),
     scale: str = SCALE,

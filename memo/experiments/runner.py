@@ -445,6 +445,17 @@ def _run_locked(spec, scale, root, jobs, address, num_cpus, progress, store=None
     return summary
 
 
+@dataclass(frozen=True)
+class Stage:
+    """Specs whose jobs start together, in `order` (ORDERS), only `methods`' jobs and what they
+    need (None: every job); `title` names the stage in progress lines (memo.experiments.matrix)."""
+
+    specs: tuple[ExperimentSpec, ...]
+    order: str = "spec"
+    methods: tuple[str, ...] | None = None
+    title: str = ""
+
+
 def run_experiments(
     specs: list[ExperimentSpec],
     scale: str,
@@ -465,44 +476,49 @@ def run_experiments(
     by their first appearance in the specs' lists), so that each spec's main comparison is
     complete before any spec's later methods start. A job two specs plan (a shared pretraining)
     runs once. `methods`: only those methods' jobs and what they need (plan.select_methods)."""
-    if order not in ORDERS:
-        raise RunError(f"--order {order!r}: one of {', '.join(ORDERS)}")
-    check_methods(specs, methods)
-    roots = [runs / spec.name / scale for spec in specs]
-    planned = [
-        select_methods(plan(spec, scale, root), methods) for spec, root in zip(specs, roots, strict=True)
-    ]
+    stage = Stage(tuple(specs), order, tuple(methods) if methods else None)
+    return run_stages([stage], scale, runs, address, num_cpus, progress)
+
+
+def run_stages(
+    stages: list[Stage],
+    scale: str,
+    runs: Path,
+    address: str | None = None,
+    num_cpus: int | None = None,
+    progress=None,
+) -> list[dict]:
+    """Run (or resume) the stages' jobs in one Ray session, each spec's in RUNS/<name>/<scale>;
+    one summary per spec (the first stage that names a spec gives its place). A free core takes
+    the first job whose dependencies finished, every stage's jobs ranked before the next
+    stage's (`queue_stages`), so a stage's last jobs run beside the next stage's first instead
+    of leaving a core idle until the stage ends."""
+    for stage in stages:
+        if stage.order not in ORDERS:
+            raise RunError(f"--order {stage.order!r}: one of {', '.join(ORDERS)}")
+        check_methods(list(stage.specs), stage.methods)
+    planned = plan_stages(stages, scale, runs)
+    specs = {runs / s.name / scale: s for stage in stages for s in stage.specs}
     with contextlib.ExitStack() as stack:
-        for root in roots:
+        for root in specs:
             root.mkdir(parents=True, exist_ok=True)
             stack.enter_context(_exclusive(root))
         ray = _init_ray(address, num_cpus)
         remote = ray.remote(num_cpus=1, max_retries=0)(_run_after)
         driver = (socket.gethostname(), os.getpid())
-        queue: dict[Path, Queued] = {}  # job directory -> the job, across specs, in priority order
         start = time.perf_counter()
         try:
-            for root, jobs in zip(roots, planned, strict=True):
+            for _, root, jobs in (entry for stage in planned for entry in stage):
                 check_unchanged(root, jobs)
-            for spec, root, jobs in zip(specs, roots, planned, strict=True):
-                by_name = {j.name: j for j in jobs}
-                pending = by_method_priority([j for j in jobs if job_status(root, j) != "done"], spec.methods)
-                for job in pending:
-                    key = job_dir(root, job)
-                    if key in queue:  # shared with a spec queued before
-                        continue
-                    deps = tuple(d for d in (job_dir(root, by_name[n]) for n in job.after) if d in queue)
-                    queue[key] = Queued(key, job, deps, (job, str(root), driver, None))
-            ranked = list(queue.values())
-            if order == "method":
-                ranked = by_method_across_specs(ranked, [spec.methods for spec in specs])
+            ranked = [item for stage in queue_stages(stages, planned, driver) for item in stage]
             by_key = _schedule(ray, remote, ranked, progress, overbook=bool(address))
             cpus = _cluster_cpus(ray, num_cpus, address)
         finally:
             ray.shutdown()
     wall = time.perf_counter() - start
     summaries = []
-    for spec, root, jobs in zip(specs, roots, planned, strict=True):
+    for root, spec in specs.items():
+        jobs = list({j.name: j for stage in planned for _, r, js in stage if r == root for j in js}.values())
         mine = [by_key[job_dir(root, j)] for j in jobs if job_dir(root, j) in by_key]
         summary = _summarise(spec, scale, jobs, mine, wall, cpus)
         if mine:
@@ -512,6 +528,47 @@ def run_experiments(
     if failed:
         raise RunError("jobs failed:\n" + "\n".join(f"  {r.name}: {r.error}" for r in failed))
     return summaries
+
+
+Planned = list[tuple[ExperimentSpec, Path, list[Job]]]  # one stage's specs, their roots, the jobs selected
+
+
+def plan_stages(stages: list[Stage], scale: str, runs: Path) -> list[Planned]:
+    """Per stage, each spec with its root (RUNS/<name>/<scale>) and the jobs the stage selects."""
+    out = []
+    for stage in stages:
+        roots = [runs / s.name / scale for s in stage.specs]
+        out.append(
+            [
+                (s, r, select_methods(plan(s, scale, r), stage.methods))
+                for s, r in zip(stage.specs, roots, strict=True)
+            ]
+        )
+    return out
+
+
+def queue_stages(stages: list[Stage], planned: list[Planned], driver=None) -> list[list[Queued]]:
+    """Per stage, its jobs not yet done, in the order a free core takes them (the stages' lists
+    one after the other): each stage in its order (see run_experiments), every job once (a job
+    an earlier stage or spec queued, a shared pretraining, keeps that place); each with the keys
+    of the queued jobs it needs."""
+    queue: dict[Path, Queued] = {}  # job directory -> the job, across stages and specs
+    ranked: list[list[Queued]] = []
+    for stage, specs in zip(stages, planned, strict=True):
+        mine = []
+        for spec, root, jobs in specs:
+            by_name = {j.name: j for j in jobs}
+            for job in by_method_priority([j for j in jobs if job_status(root, j) != "done"], spec.methods):
+                key = job_dir(root, job)
+                if key in queue:
+                    continue
+                needs = tuple(d for d in (job_dir(root, by_name[n]) for n in job.after) if d in queue)
+                queue[key] = Queued(key, job, needs, (job, str(root), driver, None))
+                mine.append(queue[key])
+        if stage.order == "method":
+            mine = by_method_across_specs(mine, [spec.methods for spec in stage.specs])
+        ranked.append(mine)
+    return ranked
 
 
 def check_methods(specs: list[ExperimentSpec], methods: list[str] | None) -> None:

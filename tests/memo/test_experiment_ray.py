@@ -210,9 +210,17 @@ def test_killed_experiment_resumes_to_the_same_table(tiny, uninterrupted, ray_te
     assert_ray_left_nothing_behind(ray_temp_dir)
 
 
-def test_several_specs_run_in_one_ray_session_sharing_their_pretraining(tmp_path, ray_temp_dir):
-    """`memo experiment run A B --runs DIR --order method`: one Ray session for both; B reuses A's
-    pretraining (pretraining_from), which runs once; each spec gets its summary in its own root."""
+MATRIX = """\
+stages:
+  - {title: "tiny-8's MeMo first", specs: [tiny-8.yaml], methods: [memo]}
+  - {title: everything, specs: [tiny.yaml, tiny-8.yaml], order: method}
+"""
+
+
+def test_a_matrix_runs_its_stages_in_one_ray_session_sharing_their_pretraining(tmp_path, ray_temp_dir):
+    """`memo experiment matrix FILE --runs DIR`: one Ray session for both stages and specs; tiny-8
+    reuses tiny's pretraining (pretraining_from), which runs once although both stages need it;
+    each spec gets its summary in its own root, the overview is written in DIR."""
     a = tmp_path / "tiny.yaml"
     a.write_text(SPEC.format(robots=ROOT / "robots").replace("seeds: [0, 1]", "seeds: [0]"))
     b = tmp_path / "tiny-8.yaml"
@@ -221,12 +229,14 @@ def test_several_specs_run_in_one_ray_session_sharing_their_pretraining(tmp_path
         .replace("name: tiny", "name: tiny-8")
         .replace("centipede-6.yaml]", "centipede-8.yaml]\npretraining_from: tiny.yaml")
     )
+    (tmp_path / "matrix.yaml").write_text(MATRIX)
     runs = tmp_path / "runs"
-    proc = _memo("experiment", "run", str(a), str(b), "--scale", "smoke", "--runs", str(runs), "--num-cpus", "2",
-                 "--order", "method", cwd=tmp_path)  # fmt: skip
+    proc = _memo("experiment", "matrix", str(tmp_path / "matrix.yaml"), "--scale", "smoke", "--runs", str(runs),
+                 "--num-cpus", "2", cwd=tmp_path)  # fmt: skip
     out, _ = proc.communicate(timeout=600)
     assert proc.returncode == 0, out
     assert out.count("pretrain/seed0/expert: ok") == 1 and out.count(": ok in") == 6, out
+    assert "stage 1/2: tiny-8's MeMo first" in out and "stage 2/2: everything" in out
     for spec, robot in (("tiny", "centipede-6"), ("tiny-8", "centipede-8")):
         root = runs / spec / "smoke"
         assert (root / "experiment-summary.json").is_file()
@@ -234,4 +244,5 @@ def test_several_specs_run_in_one_ray_session_sharing_their_pretraining(tmp_path
             assert (root / "transfer" / robot / method / "seed0" / "experiment-job.json").is_file()
     assert not (runs / "tiny-8" / "smoke" / "pretrain").exists()
     assert (runs / "tiny" / "smoke" / "logs" / "pretrain__seed0__expert.log").read_text().count("$ ") == 1
+    assert (runs / "OVERVIEW.md").is_file() and "tiny-8" in (runs / "OVERVIEW.md").read_text()
     assert_ray_left_nothing_behind(ray_temp_dir)

@@ -2,7 +2,6 @@
 Ray whose oldest running job always finishes first: the order jobs start in, how many run at
 once, and what a failed dependency does."""
 
-import re
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -104,14 +103,3 @@ def test_method_order_runs_every_specs_main_methods_before_any_later_method(tmp_
     assert methods == sorted(methods, key=first.index)  # method by method
     memo_specs = [names[item.key] for item in ordered if item.job.method == "memo"]
     assert memo_specs == sorted(memo_specs) and set(memo_specs) == {0, 1}  # both specs' MeMo, spec order
-
-
-def test_the_matrix_script_runs_every_shipped_spec_once():
-    # centipede-6-to-12-long-imitation is a side experiment of the earlier settings, run on its own
-    root = Path(__file__).resolve().parents[2]
-    script = (root / "experiments" / "run_matrix.sh").read_text()
-    listed = re.findall(r"experiments/([\w.-]+\.yaml)", script)
-    shipped = {p.name for p in (root / "experiments").glob("*.yaml")} - {
-        "centipede-6-to-12-long-imitation.yaml"
-    }
-    assert sorted(listed) == sorted(shipped)

@@ -1,0 +1,50 @@
+# The whole experiment matrix of docs/EXPERIMENTS.md, stage by stage in priority order:
+#   memo experiment matrix experiments/matrix/all.yaml --scale cpu --runs experiments/runs
+# (experiments/run_matrix.sh runs that.) One Ray session runs every stage: a free core takes the
+# first ready job of the earliest stage that has one, so a stage's last long jobs run beside the
+# next stage's first. Rerun to resume: finished jobs are reused, interrupted ones resume.
+#
+# A session here gives about 5 core-hours and ends after 2-3 hours, so the order is what the
+# issue asks for first, the cheapest rows first: the further pairs' and task transfers' main
+# comparison, then their graph baselines (NerveNet, MetaMorph: half of the matrix; one
+# centipede-6 and one claw-4 pretraining serve every further spec of the robot, cheapest
+# transfers first, centipede-24 last), then the four pairs complete (worm and hybrid from their
+# experts, the ablations), the diagnostics, the rest. `benchmarks/matrix_cost.py` says what is
+# left. Spec paths are relative to this file.
+stages:
+  - title: "the further pairs and task transfers: MeMo, RL (MLP), the fine-tuned expert, RL (Modular)"
+    # the task transfers first: their methods list ranks the fine-tuned expert (cheap) before RL (Modular)
+    specs: [../centipede-6-task-transfer.yaml, ../claw-4-cube-to-sphere.yaml, ../centipede-6-to-4.yaml,
+            ../centipede-6-to-12-broken.yaml, ../centipede-6-to-24.yaml, ../claw-4-to-3.yaml]
+    order: method
+    methods: [memo, rl-mlp, expert-fine-tune, rl-modular]
+  - title: "their graph baselines, centipede (one centipede-6 pretraining; centipede-4 first)"
+    specs: [../centipede-6-to-4.yaml, ../centipede-6-to-12-broken.yaml, ../centipede-6-task-transfer.yaml,
+            ../centipede-6-to-24.yaml]
+    order: spec
+    methods: [nervenet, metamorph]
+  - title: "their graph baselines, claw (one claw-4 pretraining)"
+    specs: [../claw-4-to-3.yaml, ../claw-4-cube-to-sphere.yaml]
+    order: spec
+    methods: [nervenet, metamorph]
+  - title: "the four pairs and the swimmer, every method"
+    specs: [../centipede-6-to-12.yaml, ../worm-6-to-10.yaml, ../hybrid-6-to-10.yaml, ../claw-4-to-5.yaml,
+            ../swimmer-6-to-12.yaml]
+    order: method
+  - title: "the diagnostic and reference-layout specs"
+    specs: [../claw-4-to-5-log-std-0.yaml, ../claw-4-to-3-log-std-0.yaml, ../claw-4-cube-to-sphere-log-std-0.yaml,
+            ../claw-4-to-5-pooled.yaml, ../ref-hybrid-6-to-10.yaml, ../ref-worm-6-to-10.yaml,
+            ../centipede-6-task-transfer-new-master.yaml, ../centipede-6-task-transfer-modular-teacher.yaml]
+    order: method
+  - title: "anything left (every method of the further specs)"
+    specs: [../centipede-6-to-4.yaml, ../centipede-6-to-12-broken.yaml, ../centipede-6-task-transfer.yaml,
+            ../centipede-6-to-24.yaml, ../claw-4-to-3.yaml, ../claw-4-cube-to-sphere.yaml]
+    order: method
+# the overview written at the end: every spec above (the default), in this order
+overview: [../centipede-6-to-12.yaml, ../worm-6-to-10.yaml, ../hybrid-6-to-10.yaml, ../claw-4-to-5.yaml,
+           ../swimmer-6-to-12.yaml, ../centipede-6-to-4.yaml, ../centipede-6-to-12-broken.yaml,
+           ../centipede-6-task-transfer.yaml, ../centipede-6-to-24.yaml, ../claw-4-to-3.yaml,
+           ../claw-4-cube-to-sphere.yaml, ../claw-4-to-5-log-std-0.yaml, ../claw-4-to-3-log-std-0.yaml,
+           ../claw-4-cube-to-sphere-log-std-0.yaml, ../claw-4-to-5-pooled.yaml, ../ref-hybrid-6-to-10.yaml,
+           ../ref-worm-6-to-10.yaml, ../centipede-6-task-transfer-new-master.yaml,
+           ../centipede-6-task-transfer-modular-teacher.yaml]

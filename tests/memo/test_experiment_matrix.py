@@ -1,0 +1,144 @@
+"""Matrix files (memo.experiments.matrix): the shipped matrix names every shipped spec, its
+stages queue their jobs in priority order, bad files are named, and a dry run runs nothing.
+The Ray run of a matrix is in test_experiment_ray.py."""
+
+import re
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from memo.errors import RunError
+from memo.experiments.matrix import load_matrix
+from memo.experiments.runner import Stage, plan_stages, queue_stages
+
+ROOT = Path(__file__).resolve().parents[2]
+EXPERIMENTS = ROOT / "experiments"
+SHIPPED = EXPERIMENTS / "matrix" / "all.yaml"
+SIDE = {"centipede-6-to-12-long-imitation.yaml"}  # a side experiment of the earlier settings, run on its own
+
+
+def test_the_shipped_matrix_runs_every_shipped_spec_and_overviews_them():
+    grid = load_matrix(SHIPPED)
+    named = {Path(spec.source).name for stage in grid.stages for spec in stage.specs}
+    shipped = {p.name for p in EXPERIMENTS.glob("*.yaml")} - SIDE
+    assert named == shipped
+    assert sorted(p.name for p, _ in grid.overview) == sorted(shipped)
+
+
+def test_the_matrix_script_runs_the_shipped_matrix():
+    script = (EXPERIMENTS / "run_matrix.sh").read_text()
+    assert re.search(r"memo experiment matrix experiments/matrix/all\.yaml --scale cpu", script)
+
+
+def test_stages_queue_every_job_once_after_what_it_needs_and_before_later_stages(tmp_path):
+    grid = load_matrix(SHIPPED)
+    per_stage = queue_stages(grid.stages, plan_stages(grid.stages, "cpu", tmp_path))
+    seen: set = set()
+    for stage, queued in zip(grid.stages, per_stage, strict=True):
+        for item in queued:
+            assert item.key not in seen, f"{item.key} queued twice"
+            assert set(item.needs) <= seen | {q.key for q in queued}, (
+                f"{item.job.name} needs a later stage's job"
+            )
+            seen.add(item.key)
+        if stage.methods is not None:  # the stage's methods, and the experts they need
+            assert {q.job.method for q in queued} <= {*stage.methods, ""}, stage.title
+    flat = [item for queued in per_stage for item in queued]
+    order = {item.key: i for i, item in enumerate(flat)}
+    assert all(order[need] < order[item.key] for item in flat for need in item.needs)
+    first, second = per_stage[0], per_stage[1]
+    # stage 1 runs the main comparison method by method; stage 2 only the graph baselines
+    assert [q.job.method for q in first][:1] == [""] and {q.job.method for q in second} == {
+        "nervenet",
+        "metamorph",
+    }
+
+
+def test_a_job_an_earlier_stage_queued_keeps_its_place(tmp_path):
+    later = load_matrix(SHIPPED).stages[0].specs  # the further pairs: their main comparison
+    c4 = next(s for s in later if s.name == "centipede-6-to-4")
+    stages = [Stage((c4,), methods=("memo",), title="one"), Stage((c4,), title="all")]
+    first, second = queue_stages(stages, plan_stages(stages, "cpu", tmp_path))
+    names = [q.job.name for q in first]
+    assert names and all("memo" in n or "expert" in n for n in names)
+    assert not {q.key for q in first} & {q.key for q in second}
+    assert {q.job.method for q in second} == set(c4.methods) - {"memo"}
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "m.yaml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize(
+    "text, expected",
+    [
+        ("stages: []\n", r"m\.yaml: stages: .*at least 1"),
+        (
+            "stages:\n  - {title: a, specs: [nowhere.yaml]}\n",
+            r"m\.yaml: stages\.0\.specs\.0: 'nowhere\.yaml' not found",
+        ),
+        (
+            "stages:\n  - {title: a, specs: [SPEC], methods: [nervenet]}\n",
+            r"stages\.0\.methods: nervenet: not a method",
+        ),
+        ("stages:\n  - {title: a, specs: [SPEC], methods: [memo-typo]}\n", r"stages\.0\.methods\.0: "),
+        ("stages:\n  - {title: a, specs: [SPEC], order: fast}\n", r"stages\.0\.order: "),
+        ("stages:\n  - {title: a, specs: [SPEC], seeds: [1]}\n", r"stages\.0\.seeds: Extra inputs"),
+        (
+            "stages:\n  - {title: a, specs: [SPEC]}\noverview: [gone.yaml]\n",
+            r"overview\.0: 'gone\.yaml' not found",
+        ),
+    ],
+)
+def test_a_bad_matrix_file_names_the_file_and_the_field(tmp_path, text, expected):
+    spec = EXPERIMENTS / "centipede-6-to-12.yaml"  # its methods: no graph baselines
+    path = _write(tmp_path, text.replace("SPEC", str(spec)))
+    with pytest.raises(RunError, match=expected):
+        load_matrix(path)
+
+
+def test_a_missing_matrix_file_is_named(tmp_path):
+    with pytest.raises(RunError, match=r"nothing\.yaml: matrix file not found"):
+        load_matrix(tmp_path / "nothing.yaml")
+
+
+def test_a_dry_run_lists_each_stages_jobs_and_runs_nothing(tmp_path):
+    from memo.cli import app
+
+    spec = EXPERIMENTS / "centipede-6-to-4.yaml"
+    path = _write(
+        tmp_path,
+        f"stages:\n  - {{title: first, specs: [{spec}], methods: [memo]}}\n  - {{title: rest, specs: [{spec}]}}\n",
+    )
+    runs = tmp_path / "runs"
+    result = CliRunner().invoke(
+        app, ["experiment", "matrix", str(path), "--scale", "smoke", "--runs", str(runs), "--dry-run"]
+    )
+    assert result.exit_code == 0, result.output
+    lines = result.output.splitlines()
+    assert re.fullmatch(r"stage 1/2: first: \d+ jobs to run", lines[0])
+    assert "  centipede-6-to-12/smoke/pretrain/seed0/expert" in lines
+    assert "  centipede-6-to-4/smoke/transfer/centipede-4/memo/seed0" in lines
+    rest = lines.index(next(line for line in lines if line.startswith("stage 2/2: rest")))
+    assert all("/memo/" not in line for line in lines[rest:])
+    assert not runs.exists()
+
+
+def test_run_with_several_specs_is_one_stage(monkeypatch, tmp_path):
+    """`memo experiment run A B --order method --methods M` is the one-stage matrix."""
+    from memo.cli import app
+    from memo.experiments import runner
+
+    seen = []
+    monkeypatch.setattr(runner, "run_stages", lambda stages, *args: seen.append(stages) or [])
+    specs = [str(EXPERIMENTS / n) for n in ("centipede-6-to-4.yaml", "centipede-6-to-24.yaml")]
+    result = CliRunner().invoke(
+        app, ["experiment", "run", *specs, "--runs", str(tmp_path), "--order", "method", "--methods", "memo"]
+    )
+    assert result.exit_code == 0, result.output
+    (stage,) = seen[0]
+    assert [s.name for s in stage.specs] == ["centipede-6-to-4", "centipede-6-to-24"]
+    assert stage.order == "method" and stage.methods == ("memo",)
