@@ -3,7 +3,7 @@ name: claw-4-to-5
 train_robot: ../robots/claw-4.yaml
 transfer_robots: [../robots/claw-5.yaml]
 task: grasp-cube
-methods: [memo, rl-mlp, rl-modular, memo-no-noise, memo-l1, memo-jacobian, rl-modular-noise]
+methods: [memo, rl-mlp, rl-modular, memo-no-noise, memo-l1, memo-jacobian, rl-modular-noise, nervenet, metamorph]
 seeds: [0, 1, 2, 3, 4]  # the paper ran 5 seeds for its grasping results (3 for locomotion)
 # As the reference: observation statistics taken in every step (docs/MEMO.md, item 10) and each
 # joint's pose at rest, a constant (the task's default local frame "rest", item 11).

@@ -6,9 +6,9 @@
 #
 # A session here gives about 5 core-hours and ends after 2-3 hours, so the order is what the
 # issue asks for first, the cheapest rows first: the further pairs' and task transfers' main
-# comparison, then their graph baselines (NerveNet, MetaMorph: half of the matrix; one
-# centipede-6 and one claw-4 pretraining serve every further spec of the robot, cheapest
-# transfers first, centipede-24 last), then the four pairs complete (worm and hybrid from their
+# comparison, then the graph baselines (NerveNet, MetaMorph: half of the matrix; one
+# centipede-6 and one claw-4 pretraining serve every spec of the robot, 6 -> 12 and 4 -> 5
+# included, cheapest transfers first, centipede-24 last), then the four pairs complete (worm and hybrid from their
 # experts, the ablations), the diagnostics, the rest. `benchmarks/matrix_cost.py` says what is
 # left. Spec paths are relative to this file.
 stages:
@@ -18,13 +18,14 @@ stages:
             ../centipede-6-to-12-broken.yaml, ../centipede-6-to-24.yaml, ../claw-4-to-3.yaml]
     order: method
     methods: [memo, rl-mlp, expert-fine-tune, rl-modular]
-  - title: "their graph baselines, centipede (one centipede-6 pretraining; centipede-4 first)"
+  # the further pairs and terrains the issue asks for first, then 6 -> 12 (the headline pair), 24 last (the costliest)
+  - title: "the graph baselines on the centipede (one centipede-6 pretraining; centipede-4 first, 24 last)"
     specs: [../centipede-6-to-4.yaml, ../centipede-6-to-12-broken.yaml, ../centipede-6-task-transfer.yaml,
-            ../centipede-6-to-24.yaml]
+            ../centipede-6-to-12.yaml, ../centipede-6-to-24.yaml]
     order: spec
     methods: [nervenet, metamorph]
-  - title: "their graph baselines, claw (one claw-4 pretraining)"
-    specs: [../claw-4-to-3.yaml, ../claw-4-cube-to-sphere.yaml]
+  - title: "the graph baselines on the claw (one claw-4 pretraining)"
+    specs: [../claw-4-to-3.yaml, ../claw-4-cube-to-sphere.yaml, ../claw-4-to-5.yaml]
     order: spec
     methods: [nervenet, metamorph]
   - title: "the four pairs and the swimmer, every method"

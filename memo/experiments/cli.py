@@ -139,7 +139,7 @@ def matrix(
             console.print(f"[{done}/{total}] {result.name}: {state} in {result.wall_s:.0f} s")
 
         for i, stage in enumerate(grid.stages, 1):
-            console.print(f"stage {i}/{len(grid.stages)}: {stage.title}")
+            console.print(f"stage {i}/{len(grid.stages)}: {stage.title}", soft_wrap=True)
         for summary in run_stages(grid.stages, scale, where, address, num_cpus, progress):
             console.print(f"{summary['experiment']}: {summary['ran']} jobs run, {summary['reused']} reused")
         paths, specs = zip(*grid.overview, strict=True)
