@@ -1,5 +1,5 @@
 """The experiment matrix: stages of experiment specs in priority order, run in one Ray session
-(`memo experiment matrix experiments/matrix.yaml`).
+(`memo experiment matrix experiments/matrix/all.yaml`).
 
 A matrix file names stages; each stage is what one `memo experiment run SPEC... --order O
 --methods M...` would run. Run as one invocation, a free core always takes the first ready job
