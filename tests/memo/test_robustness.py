@@ -309,3 +309,28 @@ def test_broken_joints_draw():
     key = rb.cache_key(rb.conditions(joints, 0)[1], 100, 4, 0)
     assert key != rb.cache_key(rb.conditions(joints, 0)[1], 100, 8, 0)  # episodes in the key
     assert key != rb.cache_key(rb.conditions(joints, 0)[1], 200, 4, 0)  # so is the checkpoint step
+
+
+def test_the_graph_baselines_transfers_are_evaluated_under_every_condition(tmp_path):
+    """NerveNet and MetaMorph transfers (fine-tuned whole, the source's statistics) through the
+    same evaluation: every condition of each has a row."""
+    spec_path = tmp_path / "graph.yaml"
+    spec_path.write_text(
+        SPEC.format(robots=ROOT / "robots", seeds=[0])
+        .replace("name: tiny-robust", "name: tiny-graph")
+        .replace("methods: [memo, rl-mlp]", "methods: [nervenet, metamorph]")
+    )
+    spec, root = load_experiment(spec_path), tmp_path / "root"
+    for job in plan(spec, "smoke", root):
+        r = _cli(*job.args, "--quiet")
+        assert r.exit_code == 0, r.output
+        (root / job.name / DONE_MARKER).write_text(
+            json.dumps(JobResult(job.name, True, False, 0.0, 0.0, "").__dict__)
+        )
+    path, skipped = rb.write_robustness(spec, "smoke", root, "t", 2)
+    assert skipped == []
+    assert {(r["method"], r["condition"]) for r in _rows(root)} == {
+        (m, c) for m in ("nervenet", "metamorph") for c in CONDITIONS
+    }
+    text = path.read_text()
+    assert "| nervenet | 1/1 | 512 |" in text and "| metamorph | 1/1 | 512 |" in text
