@@ -35,7 +35,8 @@ stages:
   - title: "the diagnostic and reference-layout specs"
     specs: [../claw-4-to-5-log-std-0.yaml, ../claw-4-to-3-log-std-0.yaml, ../claw-4-cube-to-sphere-log-std-0.yaml,
             ../claw-4-to-5-pooled.yaml, ../ref-hybrid-6-to-10.yaml, ../ref-worm-6-to-10.yaml,
-            ../centipede-6-task-transfer-new-master.yaml, ../centipede-6-task-transfer-modular-teacher.yaml]
+            ../centipede-6-task-transfer-new-master.yaml, ../centipede-6-task-transfer-modular-teacher.yaml,
+            ../claw-4-to-5-gated.yaml]
     order: method
   - title: "anything left (every method of the further specs)"
     specs: [../centipede-6-to-4.yaml, ../centipede-6-to-12-broken.yaml, ../centipede-6-task-transfer.yaml,
@@ -48,4 +49,4 @@ overview: [../centipede-6-to-12.yaml, ../worm-6-to-10.yaml, ../hybrid-6-to-10.ya
            ../claw-4-cube-to-sphere.yaml, ../claw-4-to-5-log-std-0.yaml, ../claw-4-to-3-log-std-0.yaml,
            ../claw-4-cube-to-sphere-log-std-0.yaml, ../claw-4-to-5-pooled.yaml, ../ref-hybrid-6-to-10.yaml,
            ../ref-worm-6-to-10.yaml, ../centipede-6-task-transfer-new-master.yaml,
-           ../centipede-6-task-transfer-modular-teacher.yaml]
+           ../centipede-6-task-transfer-modular-teacher.yaml, ../claw-4-to-5-gated.yaml]

@@ -72,6 +72,15 @@ class GraspTask(_Task):
     target_lift: float = Field(0.1, gt=0, description="m above the object's rest height = success")
     reach_weight: float = 1.0
     lift_weight: float = 2.0
+    lift_gate: float = Field(
+        0.0,
+        ge=0,
+        description="m; > 0: the lift term is paid only while every fingertip is within this "
+        "distance of the object's centre (the reference's in-contact gate); 0: always",
+    )
+    lift_clip: bool = Field(
+        True, description="clip the lift term at target_lift; False: linear in the height"
+    )
     action_mode: Literal["relative", "absolute"] = Field(
         "relative",
         description="relative: position target = q + relative_scale * a; absolute: a -> ctrlrange",
@@ -92,6 +101,34 @@ TASKS: dict[str, LocomotionTask | GraspTask] = {
     "locomotion-stepped": LocomotionTask(name="locomotion-stepped", terrain="stepped", friction=1.0),
     "grasp-cube": GraspTask(name="grasp-cube", object="cube"),
     "grasp-sphere": GraspTask(name="grasp-sphere", object="sphere"),
+    # The reference's reward shape (rl_DiffHand/environments/grasping.py, AllRelClawGraspCube /
+    # AllRelClawGraspSphere; its lengths in cm, here in m): reach -0.1 per cm of mean fingertip
+    # distance, lift 10 per cm of height, unclipped, paid only while every fingertip is within
+    # 2.07 cube half-sizes (1.5 sphere radii) of the centre; no action penalty, no reset noise,
+    # episodes of its 1.25 s (62 steps of 20 ms). What stays ours: the global observation, the
+    # physics, the claw (docs/MEMO.md, "The grasp task").
+    "grasp-cube-gated": GraspTask(
+        name="grasp-cube-gated",
+        object="cube",
+        reach_weight=10.0,
+        lift_weight=100.0,
+        lift_gate=0.062,
+        lift_clip=False,
+        action_weight=0.0,
+        reset_noise=0.0,
+        episode_steps=62,
+    ),  # fmt: skip
+    "grasp-sphere-gated": GraspTask(
+        name="grasp-sphere-gated",
+        object="sphere",
+        reach_weight=10.0,
+        lift_weight=100.0,
+        lift_gate=0.045,
+        lift_clip=False,
+        action_weight=0.0,
+        reset_noise=0.0,
+        episode_steps=62,
+    ),  # fmt: skip
 }
 
 

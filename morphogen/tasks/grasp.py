@@ -4,6 +4,8 @@ Reward per env, all terms reported by name:
 
     reach          = -w_reach * mean over fingertips of |tip - object|   (m)
     lift           =  w_lift * clip((z_obj - z_rest) / target_lift, 0, 1)
+                      (lift_clip False: not clipped; lift_gate > 0: 0 unless every fingertip
+                      is within lift_gate of the object's centre, the reference's "in contact")
     action_penalty = -w_act * mean(action^2)
 
 success (info["success"], at episode end) = object centre above z_rest + target_lift.
@@ -93,7 +95,7 @@ class Grasp:
         _evaluate(
             sim.xpos, sim.geom_xpos, self.object, self.tip_geoms, action,
             c.reach_weight, c.lift_weight, c.action_weight, self.rest_z, c.target_lift, TABLE_HEIGHT - 0.05,
-            terms, terminated, success,
+            c.lift_gate, c.lift_clip, terms, terminated, success,
         )  # fmt: skip
         return terms, terminated, success
 
@@ -122,21 +124,27 @@ def _global_obs(xpos, xmat, cvel, subtree_com, qvel, palm, palm_root, obj, objec
 
 @njit(cache=True, nogil=True)
 def _evaluate(xpos, geom_xpos, obj, tips, action, w_reach, w_lift, w_action, rest_z, target_lift, fall_z,
-              terms, terminated, success):  # fmt: skip
+              gate, clip_lift, terms, terminated, success):  # fmt: skip
     n, m = action.shape
     for i in range(n):
         reach = 0.0
+        all_near = True
         for t in tips:
             d = 0.0
             for a in range(3):
                 d += (geom_xpos[i, t, a] - xpos[i, obj, a]) ** 2
-            reach += np.sqrt(d)
+            d = np.sqrt(d)
+            reach += d
+            all_near = all_near and d < gate
         square = 0.0
         for k in range(m):
             square += action[i, k] * action[i, k]
         z = xpos[i, obj, 2]
         terms[0, i] = -w_reach * reach / len(tips)
-        terms[1, i] = w_lift * min(max((z - rest_z) / target_lift, 0.0), 1.0)
+        lift = (z - rest_z) / target_lift
+        if clip_lift:
+            lift = min(max(lift, 0.0), 1.0)
+        terms[1, i] = w_lift * lift if gate <= 0.0 or all_near else 0.0
         terms[2, i] = -w_action * square / m
         terminated[i] = z < fall_z
         success[i] = z > rest_z + target_lift

@@ -160,3 +160,39 @@ def test_lifted_object_counts_as_success():
     _, _, _, _, info = env.step(np.zeros((2, env.act_dim)))
     assert info["success"][0] and not info["success"][1]
     assert info["reward_terms"]["lift"][0] == pytest.approx(env.config.lift_weight)
+
+
+def test_the_gated_lift_is_paid_only_while_every_fingertip_is_at_the_object():
+    """grasp-cube-gated (the reference's reward shape): a cube teleported above the table, away
+    from the fingers, earns no lift; the scripted grasp of the test above earns it, unclipped,
+    once the closed fingers carry the cube up."""
+    config = TASKS["grasp-cube-gated"]
+    assert config.lift_gate > 0 and not config.lift_clip and config.reset_noise == 0
+    env = make_env(built("claw-4"), config, num_envs=1, seed=0)
+    env.reset()
+    obj = env.model.body("object")
+    env.sim.qpos[0, env.model.jnt_qposadr[obj.jntadr[0]] + 2] += 0.5
+    env.sim.qvel[0, :] = 0
+    env.batch.forward()
+    _, _, _, _, info = env.step(np.zeros((1, env.act_dim)))
+    assert info["success"][0] and info["reward_terms"]["lift"][0] == 0.0
+
+    env.reset()
+    joints = env.robot.partition.joints
+    lift = [k for k, j in enumerate(joints) if j.endswith("/lift")]
+    fingers = [k for k, j in enumerate(joints) if j.endswith(("/base", "/tip"))]
+    paid = []
+    for steps, lift_action, finger_action in [(10, -1.0, -0.3), (25, 0.0, 1.0), (20, 1.0, 1.0)]:
+        action = np.zeros((1, env.act_dim))
+        action[0, lift], action[0, fingers] = lift_action, finger_action
+        for _ in range(steps):
+            _, _, _, _, info = env.step(action)
+            tips = env.sim.geom_xpos[0, env.task.tip_geoms] - env.sim.xpos[0, env.task.object]
+            near = bool((np.linalg.norm(tips, axis=1) < config.lift_gate).all())
+            height = env.sim.xpos[0, env.task.object, 2] - env.task.rest_z
+            expected = config.lift_weight * height / config.target_lift if near else 0.0
+            assert info["reward_terms"]["lift"][0] == pytest.approx(expected, abs=1e-9)
+            paid.append(info["reward_terms"]["lift"][0])
+    assert (
+        paid[9] == pytest.approx(0.0, abs=0.5) and paid[-1] > config.lift_weight
+    )  # lifted past target_lift, unclipped
