@@ -47,12 +47,10 @@ def test_stages_queue_every_job_once_after_what_it_needs_and_before_later_stages
     flat = [item for queued in per_stage for item in queued]
     order = {item.key: i for i, item in enumerate(flat)}
     assert all(order[need] < order[item.key] for item in flat for need in item.needs)
-    first, second = per_stage[0], per_stage[1]
-    # stage 1 runs the main comparison method by method; stage 2 only the graph baselines
-    assert [q.job.method for q in first][:1] == [""] and {q.job.method for q in second} == {
-        "nervenet",
-        "metamorph",
-    }
+    # stage 1 runs the main comparison method by method, experts first; the centipede's graph stage only them
+    assert [q.job.method for q in per_stage[0]][:1] == [""]
+    graph = next(i for i, s in enumerate(grid.stages) if s.methods == ("nervenet", "metamorph"))
+    assert {q.job.method for q in per_stage[graph]} == {"nervenet", "metamorph"}
 
 
 def test_a_job_an_earlier_stage_queued_keeps_its_place(tmp_path):
