@@ -6,7 +6,7 @@
 #
 # A session here gives about 5 core-hours and ends after 2-3 hours, so the order is what the
 # issue asks for first, the cheapest rows first: the further pairs' and task transfers' main
-# comparison, one cheap claw diagnostic, then the graph baselines (NerveNet, MetaMorph: half of the matrix; one
+# comparison, two cheap diagnostics, then the graph baselines (NerveNet, MetaMorph: half of the matrix; one
 # centipede-6 and one claw-4 pretraining serve every spec of the robot, 6 -> 12 and 4 -> 5
 # included, cheapest transfers first, centipede-24 last), then the four pairs complete (worm and hybrid from their
 # experts, the ablations), the diagnostics, the rest. `benchmarks/matrix_cost.py` says what is
@@ -18,9 +18,11 @@ stages:
             ../centipede-6-to-12-broken.yaml, ../centipede-6-to-24.yaml, ../claw-4-to-3.yaml]
     order: method
     methods: [memo, rl-mlp, expert-fine-tune, rl-modular]
-  # a diagnostic out of turn: an hour of CPU that says whether the claw's result is the task's reward
-  - title: "the claw on the reference's reward shape: MeMo against RL (MLP)"
-    specs: [../claw-4-to-5-gated.yaml]
+  # two diagnostics out of turn, an hour of CPU each, on the two results that disagree with the
+  # paper: is the claw's the task's reward, is the terrains' MeMo's teacher (at 3 seeds)?
+  - title: "two diagnostics: the claw on the reference's reward shape; MeMo taught by RL (Modular) on the terrains"
+    specs: [../claw-4-to-5-gated.yaml, ../centipede-6-task-transfer-modular-teacher.yaml]
+    order: method
   # the further pairs and terrains the issue asks for first, then 6 -> 12 (the headline pair), 24 last (the costliest)
   - title: "the graph baselines on the centipede (one centipede-6 pretraining; centipede-4 first, 24 last)"
     specs: [../centipede-6-to-4.yaml, ../centipede-6-to-12-broken.yaml, ../centipede-6-task-transfer.yaml,
@@ -38,7 +40,7 @@ stages:
   - title: "the diagnostic and reference-layout specs"
     specs: [../claw-4-to-5-log-std-0.yaml, ../claw-4-to-3-log-std-0.yaml, ../claw-4-cube-to-sphere-log-std-0.yaml,
             ../claw-4-to-5-pooled.yaml, ../ref-hybrid-6-to-10.yaml, ../ref-worm-6-to-10.yaml,
-            ../centipede-6-task-transfer-new-master.yaml, ../centipede-6-task-transfer-modular-teacher.yaml]
+            ../centipede-6-task-transfer-new-master.yaml]
     order: method
   - title: "anything left (every method of the further specs)"
     specs: [../centipede-6-to-4.yaml, ../centipede-6-to-12-broken.yaml, ../centipede-6-task-transfer.yaml,
