@@ -52,6 +52,18 @@ def _load_specs(paths: list[Path], root: Path | None, storage: str | None = None
     return specs
 
 
+def _job_progress(runs: Path):
+    """A line per finished job: its run folder under RUNS where several specs run (their job
+    names repeat: every spec has a pretrain/seed0/expert), else its name."""
+
+    def progress(result, done, total, key=None):
+        name = key.relative_to(runs) if isinstance(key, Path) and key.is_relative_to(runs) else result.name
+        state = "ok" if result.ok else f"FAILED ({result.error})"
+        console.print(f"[{done}/{total}] {name}: {state} in {result.wall_s:.0f} s", soft_wrap=True)
+
+    return progress
+
+
 @app.command()
 def run(
     spec_paths: list[Path] = typer.Argument(..., help="experiment YAML(s) (experiments/*.yaml)"),
@@ -78,10 +90,6 @@ def run(
     RUNS/<name>/<scale>."""
     from memo.experiments.runner import ORDERS, run_experiment, run_experiments
 
-    def progress(result, done, total):
-        state = "ok" if result.ok else f"FAILED ({result.error})"
-        console.print(f"[{done}/{total}] {result.name}: {state} in {result.wall_s:.0f} s")
-
     try:
         if order not in ORDERS:
             raise RunError(f"--order {order!r}: one of {', '.join(ORDERS)}")
@@ -89,7 +97,7 @@ def run(
         if len(specs) > 1:
             where = runs or DEFAULT_RUNS
             for summary in run_experiments(
-                specs, scale, where, address, num_cpus, progress, order, methods or None
+                specs, scale, where, address, num_cpus, _job_progress(where), order, methods or None
             ):
                 console.print(
                     f"{summary['experiment']}: {summary['ran']} jobs run (a shared one counted in each "
@@ -99,7 +107,7 @@ def run(
         spec = specs[0]
         where = _root(spec, scale, root, runs)
         summary = run_experiment(
-            spec, scale, where, address, num_cpus, progress, storage, push_every, methods or None
+            spec, scale, where, address, num_cpus, _job_progress(where), storage, push_every, methods or None
         )
     except RunError as err:
         _fail(err)
@@ -134,13 +142,9 @@ def matrix(
             typer.echo("\n".join(_stage_lines(grid.stages, queue, where)))
             return
 
-        def progress(result, done, total):
-            state = "ok" if result.ok else f"FAILED ({result.error})"
-            console.print(f"[{done}/{total}] {result.name}: {state} in {result.wall_s:.0f} s")
-
         for i, stage in enumerate(grid.stages, 1):
             console.print(f"stage {i}/{len(grid.stages)}: {stage.title}", soft_wrap=True)
-        for summary in run_stages(grid.stages, scale, where, address, num_cpus, progress):
+        for summary in run_stages(grid.stages, scale, where, address, num_cpus, _job_progress(where)):
             console.print(f"{summary['experiment']}: {summary['ran']} jobs run, {summary['reused']} reused")
         paths, specs = zip(*grid.overview, strict=True)
         path = _report_many(list(paths), list(specs), scale, where, None, [])

@@ -635,9 +635,11 @@ def _schedule(ray, remote, queue: list[Queued], progress, overbook: bool = False
 
 
 def _finish(out: dict, key, result: JobResult, total: int, progress) -> None:
+    """Record a finished job; progress(result, done, total, key) where one is given (the key:
+    the job's name for one spec, its run directory for several, whose names can repeat)."""
     out[key] = result
     if progress is not None:
-        progress(result, len(out), total)
+        progress(result, len(out), total, key)
 
 
 def _cluster_cpus(ray, num_cpus: int | None, address: str | None) -> int:

@@ -237,6 +237,7 @@ def test_a_matrix_runs_its_stages_in_one_ray_session_sharing_their_pretraining(t
     assert proc.returncode == 0, out
     assert out.count("pretrain/seed0/expert: ok") == 1 and out.count(": ok in") == 6, out
     assert "stage 1/2: tiny-8's MeMo first" in out and "stage 2/2: everything" in out
+    assert "tiny/smoke/pretrain/seed0/expert: ok" in out  # named by its run folder: names repeat across specs
     for spec, robot in (("tiny", "centipede-6"), ("tiny-8", "centipede-8")):
         root = runs / spec / "smoke"
         assert (root / "experiment-summary.json").is_file()

@@ -53,9 +53,10 @@ def test_no_more_jobs_run_at_once_than_the_cluster_has_cpus():
     ray = FakeRay(cpus=2)
     queue = [queued(f"job{i}") for i in range(5)] + [queued("last", ("job0", "job4"))]
     seen = []
-    out = _schedule(ray, ray, queue, lambda result, done, total: seen.append((result.name, done, total)))
+    out = _schedule(ray, ray, queue, lambda result, done, total, key: seen.append((key, done, total)))
     assert ray.most_at_once == 2 and len(out) == 6 and ray.started[-1] == "last"
     assert [d for _, d, _ in seen] == list(range(1, 7)) and {t for *_, t in seen} == {6}
+    assert [k for k, *_ in seen] == list(out)  # each line names its job by its key
 
 
 def test_on_a_cluster_twice_the_cpus_wait_so_an_autoscaler_sees_demand():
