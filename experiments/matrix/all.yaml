@@ -6,11 +6,11 @@
 #
 # A session here gives about 5 core-hours and ends after 2-3 hours, so the order is what the
 # issue asks for first, the cheapest rows first: the further pairs' and task transfers' main
-# comparison, two cheap diagnostics, then the graph baselines (NerveNet, MetaMorph: half of the matrix; one
-# centipede-6 and one claw-4 pretraining serve every spec of the robot, 6 -> 12 and 4 -> 5
-# included, cheapest transfers first, centipede-24 last), then the four pairs complete (worm and hybrid from their
-# experts, the ablations), the diagnostics, the rest. `benchmarks/matrix_cost.py` says what is
-# left. Spec paths are relative to this file.
+# comparison, two cheap diagnostics, then the graph baselines (NerveNet, MetaMorph: half of the
+# matrix; one centipede-6 and one claw-4 pretraining serve every spec of the robot, 6 -> 12 and
+# 4 -> 5 included, cheapest transfers first, centipede-24 last), then the four pairs complete
+# (worm and hybrid from their experts, the ablations), the diagnostics, the rest.
+# `benchmarks/matrix_cost.py` says what is left. Spec paths are relative to this file.
 stages:
   - title: "the further pairs and task transfers: MeMo, RL (MLP), the fine-tuned expert, RL (Modular)"
     # the task transfers first: their methods list ranks the fine-tuned expert (cheap) before RL (Modular)
