@@ -93,6 +93,15 @@ class GraspTask(_Task):
 TaskConfig = Annotated[Union[LocomotionTask, GraspTask], Field(discriminator="kind")]
 _ADAPTER: TypeAdapter = TypeAdapter(TaskConfig)
 
+
+def _gated_grasp(obj: Literal["cube", "sphere"], gate: float) -> GraspTask:
+    """The reference's grasp reward shape on `obj` (see TASKS), the lift gated at `gate` m."""
+    return GraspTask(
+        name=f"grasp-{obj}-gated", object=obj, reach_weight=10.0, lift_weight=100.0, lift_gate=gate,
+        lift_clip=False, action_weight=0.0, reset_noise=0.0, episode_steps=62,
+    )  # fmt: skip
+
+
 TASKS: dict[str, LocomotionTask | GraspTask] = {
     "locomotion-frozen": LocomotionTask(name="locomotion-frozen", terrain="frozen"),
     "locomotion-flat": LocomotionTask(name="locomotion-flat", terrain="flat", friction=1.0),
@@ -107,28 +116,8 @@ TASKS: dict[str, LocomotionTask | GraspTask] = {
     # 2.07 cube half-sizes (1.5 sphere radii) of the centre; no action penalty, no reset noise,
     # episodes of its 1.25 s (62 steps of 20 ms). What stays ours: the global observation, the
     # physics, the claw (docs/MEMO.md, "The grasp task").
-    "grasp-cube-gated": GraspTask(
-        name="grasp-cube-gated",
-        object="cube",
-        reach_weight=10.0,
-        lift_weight=100.0,
-        lift_gate=0.062,
-        lift_clip=False,
-        action_weight=0.0,
-        reset_noise=0.0,
-        episode_steps=62,
-    ),  # fmt: skip
-    "grasp-sphere-gated": GraspTask(
-        name="grasp-sphere-gated",
-        object="sphere",
-        reach_weight=10.0,
-        lift_weight=100.0,
-        lift_gate=0.045,
-        lift_clip=False,
-        action_weight=0.0,
-        reset_noise=0.0,
-        episode_steps=62,
-    ),  # fmt: skip
+    "grasp-cube-gated": _gated_grasp("cube", 0.062),
+    "grasp-sphere-gated": _gated_grasp("sphere", 0.045),
 }
 
 
