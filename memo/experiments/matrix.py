@@ -43,7 +43,6 @@ class MatrixFile(_Strict):
 
 @dataclass(frozen=True)
 class Matrix:
-    source: Path
     stages: list[Stage]
     overview: list[tuple[Path, ExperimentSpec]]  # the overview's spec files and specs
 
@@ -100,4 +99,4 @@ def load_matrix(path: str | Path) -> Matrix:
     overview = [(path.parent / n, spec_at(n, f"overview.{k}")) for k, n in enumerate(names)]
     if errors:
         raise RunError("\n".join(dict.fromkeys(errors)))
-    return Matrix(path, stages, overview)
+    return Matrix(stages, overview)
