@@ -52,12 +52,20 @@ def _load_specs(paths: list[Path], root: Path | None, storage: str | None = None
     return specs
 
 
+def _under(path: Path, runs: Path) -> Path | None:
+    """`path` relative to RUNS, None if it is not under it (a pretraining home is absolute
+    whether RUNS was given relative or not)."""
+    path, runs = path.absolute(), runs.absolute()
+    return path.relative_to(runs) if path.is_relative_to(runs) else None
+
+
 def _job_progress(runs: Path):
     """A line per finished job: its run folder under RUNS where several specs run (their job
     names repeat: every spec has a pretrain/seed0/expert), else its name."""
 
     def progress(result, done, total, key=None):
-        name = key.relative_to(runs) if isinstance(key, Path) and key.is_relative_to(runs) else result.name
+        name = _under(key, runs) if isinstance(key, Path) else None
+        name = name or result.name
         state = "ok" if result.ok else f"FAILED ({result.error})"
         console.print(f"[{done}/{total}] {name}: {state} in {result.wall_s:.0f} s", soft_wrap=True)
 
@@ -159,7 +167,7 @@ def _stage_lines(stages, queued, runs: Path) -> list[str]:
     lines = []
     for i, (stage, jobs) in enumerate(zip(stages, queued, strict=True), 1):
         lines.append(f"stage {i}/{len(stages)}: {stage.title}: {len(jobs)} jobs to run")
-        lines += [f"  {q.key.relative_to(runs)}" for q in jobs]
+        lines += [f"  {_under(q.key, runs) or q.key}" for q in jobs]
     return lines
 
 

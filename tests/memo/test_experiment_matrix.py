@@ -103,7 +103,9 @@ def test_a_missing_matrix_file_is_named(tmp_path):
         load_matrix(tmp_path / "nothing.yaml")
 
 
-def test_a_dry_run_lists_each_stages_jobs_and_runs_nothing(tmp_path):
+@pytest.mark.parametrize("relative", [False, True], ids=["absolute-runs", "relative-runs"])
+def test_a_dry_run_lists_each_stages_jobs_and_runs_nothing(tmp_path, monkeypatch, relative):
+    """The shared pretraining's folder is absolute; a relative --runs lists it the same."""
     from memo.cli import app
 
     spec = EXPERIMENTS / "centipede-6-to-4.yaml"
@@ -112,8 +114,10 @@ def test_a_dry_run_lists_each_stages_jobs_and_runs_nothing(tmp_path):
         f"stages:\n  - {{title: first, specs: [{spec}], methods: [memo]}}\n  - {{title: rest, specs: [{spec}]}}\n",
     )
     runs = tmp_path / "runs"
+    monkeypatch.chdir(tmp_path)
+    given = "runs" if relative else str(runs)
     result = CliRunner().invoke(
-        app, ["experiment", "matrix", str(path), "--scale", "smoke", "--runs", str(runs), "--dry-run"]
+        app, ["experiment", "matrix", str(path), "--scale", "smoke", "--runs", given, "--dry-run"]
     )
     assert result.exit_code == 0, result.output
     lines = result.output.splitlines()
