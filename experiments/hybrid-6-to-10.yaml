@@ -3,7 +3,7 @@ name: hybrid-6-to-10
 train_robot: ../robots/hybrid-6.yaml
 transfer_robots: [../robots/hybrid-10.yaml]
 task: locomotion-frozen
-methods: [memo, rl-mlp, rl-modular, memo-no-noise, memo-l1, memo-jacobian, rl-modular-noise]
+methods: [memo, rl-mlp, rl-modular, memo-no-noise, memo-l1, memo-jacobian, rl-modular-noise, nervenet, metamorph]
 seeds: [0, 1, 2]
 scales:
   smoke:   {expert_steps: 2048, imitation_iterations: 2, transfer_steps: 2048, num_envs: 4, rollout_steps: 64, minibatches: 4, imitation_steps: 64, validation_episodes: 4}

@@ -9,7 +9,8 @@
 # comparison, two cheap diagnostics, then the graph baselines (NerveNet, MetaMorph: half of the
 # matrix; one centipede-6 and one claw-4 pretraining serve every spec of the robot, 6 -> 12 and
 # 4 -> 5 included, cheapest transfers first, centipede-24 last), then the four pairs complete
-# (worm and hybrid from their experts, the ablations), the diagnostics, the rest.
+# (worm and hybrid from their experts, the ablations), the diagnostics, the worm's and hybrid's
+# graph baselines, the rest.
 # `benchmarks/matrix_cost.py` says what is left. Spec paths are relative to this file.
 stages:
   - title: "the further pairs and task transfers: MeMo, RL (MLP), the fine-tuned expert, RL (Modular)"
@@ -33,15 +34,22 @@ stages:
     specs: [../claw-4-to-3.yaml, ../claw-4-cube-to-sphere.yaml, ../claw-4-to-5.yaml]
     order: spec
     methods: [nervenet, metamorph]
-  - title: "the four pairs and the swimmer, every method"
+  - title: "the four pairs and the swimmer: MeMo, its ablations, RL (MLP), RL (Modular) and its noise ablation"
     specs: [../centipede-6-to-12.yaml, ../worm-6-to-10.yaml, ../hybrid-6-to-10.yaml, ../claw-4-to-5.yaml,
             ../swimmer-6-to-12.yaml]
     order: method
+    methods: [memo, rl-mlp, rl-modular, memo-no-noise, memo-l1, memo-jacobian, rl-modular-noise]
   - title: "the diagnostic and reference-layout specs"
     specs: [../claw-4-to-5-log-std-0.yaml, ../claw-4-to-3-log-std-0.yaml, ../claw-4-cube-to-sphere-log-std-0.yaml,
             ../claw-4-to-5-pooled.yaml, ../ref-hybrid-6-to-10.yaml, ../ref-worm-6-to-10.yaml,
             ../centipede-6-task-transfer-new-master.yaml]
     order: method
+  # the paper's graph baselines on its other two pairs, last (25 core-hours: each robot its own
+  # graph pretraining, and the hybrid's 8 x 1024 transfer rollouts make MetaMorph's update 51 CPU s)
+  - title: "the graph baselines on the worm and the hybrid (one worm-6 and one hybrid-6 pretraining)"
+    specs: [../worm-6-to-10.yaml, ../hybrid-6-to-10.yaml]
+    order: spec
+    methods: [nervenet, metamorph]
   - title: "anything left (every method of the further specs)"
     specs: [../centipede-6-to-4.yaml, ../centipede-6-to-12-broken.yaml, ../centipede-6-task-transfer.yaml,
             ../centipede-6-to-24.yaml, ../claw-4-to-3.yaml, ../claw-4-cube-to-sphere.yaml]

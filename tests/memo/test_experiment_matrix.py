@@ -92,7 +92,7 @@ def _write(tmp_path: Path, text: str) -> Path:
     ],
 )
 def test_a_bad_matrix_file_names_the_file_and_the_field(tmp_path, text, expected):
-    spec = EXPERIMENTS / "worm-6-to-10.yaml"  # its methods: no graph baselines
+    spec = EXPERIMENTS / "swimmer-6-to-12.yaml"  # its methods: no graph baselines
     path = _write(tmp_path, text.replace("SPEC", str(spec)))
     with pytest.raises(RunError, match=expected):
         load_matrix(path)
