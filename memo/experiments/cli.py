@@ -177,7 +177,10 @@ def report(
     scale: str = SCALE,
     root: Path = ROOT,
     runs: Path = RUNS,
-    out: Path = typer.Option(None, help="with several specs: where the overview goes (default RUNS)"),
+    out: Path = typer.Option(
+        None,
+        help="where the report goes (one spec: default ROOT/report; several: the overview, default RUNS)",
+    ),
     storage: str = STORAGE,
     published: list[Path] = typer.Option(
         None,
@@ -193,7 +196,7 @@ def report(
         specs = _load_specs(spec_paths, root, storage)
         if len(specs) == 1:
             given = root if root is not None or runs is None else _root(specs[0], scale, None, runs)
-            path = _report_one(spec_paths[0], specs[0], scale, given, storage)
+            path = _report_one(spec_paths[0], specs[0], scale, given, storage, out)
         else:
             path = _report_many(spec_paths, specs, scale, runs or DEFAULT_RUNS, out, published or [])
     except RunError as err:
@@ -202,7 +205,9 @@ def report(
     console.print(f"report in {path}")
 
 
-def _report_one(spec_path: Path, spec, scale: str, root: Path | None, storage: str | None) -> Path:
+def _report_one(
+    spec_path: Path, spec, scale: str, root: Path | None, storage: str | None, out: Path | None = None
+) -> Path:
     from memo.experiments.reporting import write_report
     from memo.experiments.runner import pull_experiment
     from memo.experiments.storage import Storage
@@ -212,7 +217,9 @@ def _report_one(spec_path: Path, spec, scale: str, root: Path | None, storage: s
     if storage is not None and ("://" in storage or Path(storage).resolve() != where.resolve()):
         command += f" --storage {storage}"
         pull_experiment(spec, scale, where, Storage(storage))
-    return write_report(spec, scale, where, command)
+    if out is not None:
+        command += f" --out {out}"
+    return write_report(spec, scale, where, command, out)
 
 
 def _report_many(
@@ -263,6 +270,7 @@ def robustness(
     seed: int = typer.Option(
         12_345, help="seed of the evaluation envs, and of the draw of the broken joints"
     ),
+    out: Path = typer.Option(None, help="where ROBUSTNESS.md and robustness.csv go (default ROOT)"),
 ):
     """Every finished transfer run's final policy under sensor noise, no joint velocities, 50%
     actuators and 10% broken joints, no further training: one table per pair (docs/ROBUSTNESS.md).
@@ -286,8 +294,8 @@ def robustness(
         command = f"memo experiment robustness {spec_path} --scale {scale}" + (
             f" --root {root}" if root else ""
         )
-        command += f" --episodes {episodes} --seed {seed}"
-        path, skipped = write_robustness(spec, scale, where, command, episodes, seed, progress)
+        command += f" --episodes {episodes} --seed {seed}" + (f" --out {out}" if out else "")
+        path, skipped = write_robustness(spec, scale, where, command, episodes, seed, progress, out)
     except RunError as err:
         _fail(err)
     typer.echo(path.read_text())

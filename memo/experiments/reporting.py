@@ -303,9 +303,10 @@ def read_groups(spec: ExperimentSpec, scale: str, root: Path) -> list[Group]:
     return groups
 
 
-def write_report(spec: ExperimentSpec, scale: str, root: Path, command: str) -> Path:
-    """Write `root/report/REPORT.md` (+ one PNG and CSV per (variant, transfer robot)); return its path."""
-    out = root / "report"
+def write_report(spec: ExperimentSpec, scale: str, root: Path, command: str, out: Path | None = None) -> Path:
+    """Write `out/REPORT.md` (default `root/report`) + one PNG and CSV per (variant, transfer
+    robot); return its path."""
+    out = root / "report" if out is None else Path(out)
     out.mkdir(parents=True, exist_ok=True)
     b = spec.budget(scale)
     summary_path = root / SUMMARY

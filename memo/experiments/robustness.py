@@ -413,12 +413,15 @@ def write_robustness(
     episodes: int = 16,
     seed: int = 12_345,
     progress=None,
+    out: Path | None = None,
 ) -> tuple[Path, list[tuple[str, str]]]:
-    """Evaluate (what is not cached), write root/ROBUSTNESS.md and root/robustness.csv; return
-    the Markdown's path and the skipped jobs."""
+    """Evaluate (what is not cached), write ROBUSTNESS.md and robustness.csv to `out` (default
+    `root`); return the Markdown's path and the skipped jobs."""
     groups, skipped = run_robustness(spec, scale, root, episodes, seed, progress)
     text = markdown(spec, scale, groups, skipped, command, episodes, seed)
-    path = root / MARKDOWN
+    out = root if out is None else Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / MARKDOWN
     atomic_write_text(path, text)
-    write_csv(root / CSV_NAME, groups)
+    write_csv(out / CSV_NAME, groups)
     return path, skipped

@@ -294,6 +294,23 @@ def test_report_marks_incomplete_seeds_and_names_the_commit(tmp_path):
     assert (root / "report/centipede-12.png").is_file() and (root / "report/centipede-12.csv").is_file()
 
 
+def test_report_of_one_spec_goes_where_out_says(tmp_path):
+    """`memo experiment report SPEC --out DIR` writes the report to DIR, not beside the runs."""
+    from typer.testing import CliRunner
+
+    from memo.cli import app
+
+    spec, root, out = _spec(tmp_path, seeds=(0,)), tmp_path / "exp", tmp_path / "published"
+    for job in _transfers(spec, root):
+        _write_run(root, job, [1.0] * 30)
+    args = ["experiment", "report", spec.source, "--scale", "smoke", "--root", str(root), "--out", str(out)]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert (out / "REPORT.md").is_file() and (out / "centipede-12.png").is_file()
+    assert f"--out {out}" in (out / "REPORT.md").read_text()
+    assert not (root / "report").exists()
+
+
 def test_report_flags_different_commits_and_old_markers(tmp_path):
     spec, root = _spec(tmp_path, seeds=(0,)), tmp_path / "exp"
     memo, rl = sorted(_transfers(spec, root), key=lambda j: j.method)

@@ -293,6 +293,12 @@ def test_the_cli_prints_the_table_and_names_its_command(experiment, first):
         in r.output
     )
     assert "| memo | 1/1 |" in r.output and "0 conditions evaluated, 6 cached" in r.output
+    out = root.parent / "published"
+    moved = _cli("experiment", "robustness", spec_path, "--scale", "smoke", "--root", root, "--episodes", EPISODES,
+                 "--out", out)  # fmt: skip
+    assert moved.exit_code == 0, moved.output
+    assert "| memo | 1/1 |" in (out / "ROBUSTNESS.md").read_text() and (out / "robustness.csv").is_file()
+    assert f"--out {out}" in (out / "ROBUSTNESS.md").read_text()
     empty = _cli("experiment", "robustness", spec_path, "--scale", "smoke", "--root", root / "none")
     assert empty.exit_code == 1 and "no finished transfer runs" in empty.output
     bad = _cli("experiment", "robustness", spec_path, "--root", root, "--scale", "smoke", "--episodes", 0)
