@@ -303,4 +303,4 @@ def robustness(
         console.print(
             f"[yellow]{len(skipped)} unfinished transfer job(s) skipped[/yellow] (named in the table)"
         )
-    console.print(f"robustness table in {path}, per-seed rows in {where / CSV_NAME}", soft_wrap=True)
+    console.print(f"robustness table in {path}, per-seed rows in {path.parent / CSV_NAME}", soft_wrap=True)

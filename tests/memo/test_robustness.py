@@ -299,6 +299,7 @@ def test_the_cli_prints_the_table_and_names_its_command(experiment, first):
     assert moved.exit_code == 0, moved.output
     assert "| memo | 1/1 |" in (out / "ROBUSTNESS.md").read_text() and (out / "robustness.csv").is_file()
     assert f"--out {out}" in (out / "ROBUSTNESS.md").read_text()
+    assert f"per-seed rows in {out / 'robustness.csv'}" in " ".join(moved.output.split())
     empty = _cli("experiment", "robustness", spec_path, "--scale", "smoke", "--root", root / "none")
     assert empty.exit_code == 1 and "no finished transfer runs" in empty.output
     bad = _cli("experiment", "robustness", spec_path, "--root", root, "--scale", "smoke", "--episodes", 0)
