@@ -53,6 +53,21 @@ def test_stages_queue_every_job_once_after_what_it_needs_and_before_later_stages
     assert {q.job.method for q in per_stage[graph]} == {"nervenet", "metamorph"}
 
 
+def test_the_shipped_stages_leave_no_job_of_their_specs_out(tmp_path):
+    """A stage that names its methods must not drop a spec's other methods from the matrix."""
+    from memo.experiments.plan import job_dir, plan
+
+    grid = load_matrix(SHIPPED)
+    queued = {
+        q.key for stage in queue_stages(grid.stages, plan_stages(grid.stages, "cpu", tmp_path)) for q in stage
+    }
+    specs = {spec.name: spec for stage in grid.stages for spec in stage.specs}
+    for name, spec in specs.items():
+        root = tmp_path / name / "cpu"
+        missing = [job.name for job in plan(spec, "cpu", root) if job_dir(root, job) not in queued]
+        assert not missing, f"{name}: no stage runs {missing}"
+
+
 def test_a_job_an_earlier_stage_queued_keeps_its_place(tmp_path):
     later = load_matrix(SHIPPED).stages[0].specs  # the further pairs: their main comparison
     c4 = next(s for s in later if s.name == "centipede-6-to-4")
