@@ -64,8 +64,7 @@ def _job_progress(runs: Path):
     names repeat: every spec has a pretrain/seed0/expert), else its name."""
 
     def progress(result, done, total, key=None):
-        name = _under(key, runs) if isinstance(key, Path) else None
-        name = name or result.name
+        name = (isinstance(key, Path) and _under(key, runs)) or result.name
         state = "ok" if result.ok else f"FAILED ({result.error})"
         console.print(f"[{done}/{total}] {name}: {state} in {result.wall_s:.0f} s", soft_wrap=True)
 
