@@ -39,6 +39,9 @@ def _default_ray_dir() -> Path:
 
 DEFAULT_RAY_DIR = _default_ray_dir()  # read before the fixture below sets RAY_TMPDIR
 DRIVERS: list[int] = []  # the pid of every `memo` started here: Ray names a session after it
+# Sessions in the default folder before this module ran: not ours even when a pid in their name
+# matches one of DRIVERS (pids are reused; a machine may keep an old session whose driver had ours).
+EARLIER_SESSIONS: set[Path] = set()
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -46,6 +49,7 @@ def ray_temp_dir():
     """This module's Ray temp folder, removed at the end. Short and under /tmp: Ray's socket
     paths inside it must fit in 107 bytes, which a pytest tmp_path need not."""
     folder = Path(tempfile.mkdtemp(prefix="memo-ray-", dir="/tmp"))
+    EARLIER_SESSIONS.update(DEFAULT_RAY_DIR.glob("session_*"))
     with pytest.MonkeyPatch.context() as m:
         m.setenv("RAY_TMPDIR", str(folder))
         yield folder
@@ -59,8 +63,10 @@ def ray_temp_dir():
 def assert_ray_left_nothing_behind(ray_dir: Path) -> None:
     """Every session of this module's runs is in `ray_dir` (which the fixture removes), none in
     the default folder. (Sessions there of other processes, e.g. experiments running beside the
-    tests, are not ours: a session's name ends with the pid of the driver that started it.)"""
-    sessions = [(p, re.fullmatch(r"session_.*_(\d+)", p.name)) for p in DEFAULT_RAY_DIR.glob("session_*")]
+    tests, are not ours: a session's name ends with the pid of the driver that started it, and
+    one there before this module started is not ours whatever its pid.)"""
+    new = set(DEFAULT_RAY_DIR.glob("session_*")) - EARLIER_SESSIONS
+    sessions = [(p, re.fullmatch(r"session_.*_(\d+)", p.name)) for p in sorted(new)]
     ours = [p for p, m in sessions if m and int(m.group(1)) in DRIVERS]
     assert not ours, f"Ray sessions left in {DEFAULT_RAY_DIR}: {ours}"
     assert list((ray_dir / "ray").glob("session_2*")), f"Ray did not use {ray_dir}"
