@@ -536,6 +536,7 @@ Planned = list[tuple[ExperimentSpec, Path, list[Job]]]  # one stage's specs, the
 def plan_stages(stages: list[Stage], scale: str, runs: Path) -> list[Planned]:
     """Per stage, each spec with its root (RUNS/<name>/<scale>) and the jobs the stage selects."""
     out = []
+    runs = Path(runs).absolute()  # a shared pretraining's home is absolute: one key per job folder
     for stage in stages:
         roots = [runs / s.name / scale for s in stage.specs]
         out.append(

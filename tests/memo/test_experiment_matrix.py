@@ -144,6 +144,26 @@ def test_a_dry_run_lists_each_stages_jobs_and_runs_nothing(tmp_path, monkeypatch
     assert not runs.exists()
 
 
+@pytest.mark.parametrize("relative", [False, True], ids=["absolute-runs", "relative-runs"])
+def test_a_pretraining_two_specs_share_is_queued_once(tmp_path, monkeypatch, relative):
+    """centipede-6-to-4 takes its pretraining from centipede-6-to-12 (pretraining_from): with
+    both in the matrix, each pretraining job is queued once, whatever the form of --runs (twice
+    would run it twice, at once, into one folder)."""
+    from memo.cli import app
+
+    specs = ", ".join(str(EXPERIMENTS / n) for n in ("centipede-6-to-12.yaml", "centipede-6-to-4.yaml"))
+    path = _write(tmp_path, f"stages:\n  - {{title: both, specs: [{specs}]}}\n")
+    monkeypatch.chdir(tmp_path)
+    given = "runs" if relative else str(tmp_path / "runs")
+    result = CliRunner().invoke(
+        app, ["experiment", "matrix", str(path), "--scale", "smoke", "--runs", given, "--dry-run"]
+    )
+    assert result.exit_code == 0, result.output
+    jobs = [line.strip() for line in result.output.splitlines()[1:]]
+    assert "centipede-6-to-12/smoke/pretrain/seed0/expert" in jobs
+    assert len(jobs) == len(set(jobs)), sorted(j for j in jobs if jobs.count(j) > 1)
+
+
 def test_run_with_several_specs_is_one_stage(monkeypatch, tmp_path):
     """`memo experiment run A B --order method --methods M` is the one-stage matrix."""
     from memo.cli import app
