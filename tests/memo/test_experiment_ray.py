@@ -236,8 +236,8 @@ def test_a_matrix_runs_its_stages_in_one_ray_session_sharing_their_pretraining(t
         .replace("centipede-6.yaml]", "centipede-8.yaml]\npretraining_from: tiny.yaml")
     )
     (tmp_path / "matrix.yaml").write_text(MATRIX)
-    runs = tmp_path / "runs"
-    proc = _memo("experiment", "matrix", str(tmp_path / "matrix.yaml"), "--scale", "smoke", "--runs", str(runs),
+    runs = tmp_path / "runs"  # given relative: the shared pretraining's folder is absolute, still one job
+    proc = _memo("experiment", "matrix", str(tmp_path / "matrix.yaml"), "--scale", "smoke", "--runs", "runs",
                  "--num-cpus", "2", cwd=tmp_path)  # fmt: skip
     out, _ = proc.communicate(timeout=600)
     assert proc.returncode == 0, out
