@@ -497,9 +497,8 @@ def run_stages(
         if stage.order not in ORDERS:
             raise RunError(f"--order {stage.order!r}: one of {', '.join(ORDERS)}")
         check_methods(list(stage.specs), stage.methods)
-    runs = Path(runs).absolute()  # as plan_stages plans: its roots are the keys below
     planned = plan_stages(stages, scale, runs)
-    specs = {runs / s.name / scale: s for stage in stages for s in stage.specs}
+    specs = {root: spec for stage in planned for spec, root, _ in stage}  # the planned roots: the keys below
     with contextlib.ExitStack() as stack:
         for root in specs:
             root.mkdir(parents=True, exist_ok=True)
