@@ -57,6 +57,29 @@ def job_status(root: Path, job: Job) -> str:
     return "stillborn" if run.path.exists() else "new"
 
 
+def job_lock(root: Path, job: Job) -> Path:
+    """The lock a local job holds while it runs (run_job), in the home of its run."""
+    return Path(job.home or root) / ".locks" / (job.name.replace("/", "__") + ".lock")
+
+
+def job_running(root: Path, job: Job) -> bool:
+    """Whether a process holds the job's lock now: it is being run (by this experiment or one
+    that shares it). Only tries the lock, never creates it."""
+    try:
+        fd = os.open(job_lock(root, job), os.O_RDONLY)
+    except FileNotFoundError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return True
+    else:
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        return False
+    finally:
+        os.close(fd)
+
+
 def _comparable(args) -> list[str]:
     """A command with each path reduced to its last part: the same job planned from another
     checkout or runs folder compares equal, a changed flag or robot does not."""
@@ -229,7 +252,7 @@ def run_job(job: Job, root: str, threads: int = 1, driver: tuple[str, int] | Non
     if not _alive(driver):
         return JobResult(job.name, False, False, 0.0, 0.0, "", "the experiment that submitted it is gone")
     home = Path(job.home or root)
-    with file_lock(home / ".locks" / (job.name.replace("/", "__") + ".lock")):
+    with file_lock(job_lock(Path(root), job)):
         status = job_status(Path(root), job)
         if status == "done":  # finished by another experiment meanwhile
             marker = json.loads((job_dir(Path(root), job) / DONE_MARKER).read_text())

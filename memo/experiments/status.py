@@ -1,7 +1,8 @@
 """`memo experiment status SPEC... [--runs DIR]`: how far each experiment is, without running
-anything: per spec and method, how many of its jobs are done, interrupted (a checkpoint to resume
-from, and how far it got) or not started, read from the run directories (memo.experiments.runner's
-job_status). A job shared with another experiment (pretraining_from) is listed under each spec
+anything: per spec and method, how many of its jobs are done, running (a process holds the job's
+lock: memo.experiments.runner's job_running), interrupted (a checkpoint to resume from) or not
+started, read from the run directories (memo.experiments.runner's job_status), and how far each
+running or interrupted job got. A job shared with another experiment (pretraining_from) is listed under each spec
 that plans it, where it lives.
 
 It also estimates the CPU time left: each unfinished job costs what the finished jobs of the same
@@ -18,32 +19,34 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from memo.experiments.plan import Job, job_dir, plan
-from memo.experiments.runner import DONE_MARKER, job_status
+from memo.experiments.runner import DONE_MARKER, job_running, job_status
 from memo.experiments.spec import ExperimentSpec
 
-STATES = ("done", "interrupted", "new")
+STATES = ("done", "running", "interrupted", "new")
 
 
 @dataclass
 class MethodStatus:
     counts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(STATES, 0))
-    progress: list[str] = field(default_factory=list)  # interrupted jobs: "name (step / total)"
+    progress: list[str] = field(default_factory=list)  # begun jobs: "name at step of total steps"
     left_cpu_s: float = 0.0  # estimated CPU seconds of its unfinished jobs that have an estimate
     estimated: int = 0  # unfinished jobs with a finished job of their method and stage to go by
     no_estimate: int = 0  # unfinished jobs without
 
 
 def _steps(root: Path, job: Job) -> tuple[int, int | None]:
-    """(steps done, steps planned or None) of an interrupted PPO job (from its checkpoint)."""
+    """(steps done, steps planned or None) of a begun PPO job (from its checkpoint; 0 before
+    its first)."""
     from memo.runs import RunDir, read_checkpoint
 
-    step = int(read_checkpoint(RunDir(job_dir(root, job)).latest).get("global_step", 0))
+    run = RunDir(job_dir(root, job))
+    step = int(read_checkpoint(run.latest).get("global_step", 0)) if run.has_checkpoint() else 0
     total = job.arg("--steps")
     return step, None if total is None else int(total)
 
 
 def _progress(name: str, step: int, total: int | None) -> str:
-    """'<name> at <step> of <total> steps' for an interrupted PPO job."""
+    """'<name> at <step> of <total> steps' for a begun PPO job."""
     return f"{name} at {step:,}" + (f" of {total:,} steps" if total else " steps")
 
 
@@ -72,6 +75,8 @@ def experiment_status(spec: ExperimentSpec, scale: str, root: Path) -> dict[str,
     for job in plan(spec, scale, root):
         status = job_status(root, job)
         state = "new" if status == "stillborn" else status
+        if state != "done" and job_running(root, job):
+            state = "running"
         entry = out.setdefault(job.method or "expert", MethodStatus())
         entry.counts[state] += 1
         if state == "done":
@@ -80,9 +85,9 @@ def experiment_status(spec: ExperimentSpec, scale: str, root: Path) -> dict[str,
                 costs.setdefault(_stage(job), []).append(cpu)
             continue
         share = 1.0
-        if state == "interrupted":
+        if state in ("running", "interrupted"):
             step, total = _steps(root, job)
-            entry.progress.append(_progress(job.name, step, total))
+            entry.progress.append(_progress(job.name, step, total) + " (running)" * (state == "running"))
             share = 1.0 - min(step / total, 1.0) if total else 1.0
         left.append((job, share))
     for job, share in left:
@@ -114,15 +119,16 @@ def status_lines(spec: ExperimentSpec, scale: str, root: Path) -> list[str]:
     cpu_s = sum(m.left_cpu_s for m in by.values())
     estimated, unknown = sum(m.estimated for m in by.values()), sum(m.no_estimate for m in by.values())
     lines = [
-        f"{spec.name} ({scale}, {root}): {total['done']} done, {total['interrupted']} interrupted, "
-        f"{total['new']} not started"
-        + ("" if total["interrupted"] + total["new"] == 0 else f"; {_left(cpu_s, estimated, unknown)}"),
+        f"{spec.name} ({scale}, {root}): {total['done']} done, {total['running']} running, "
+        f"{total['interrupted']} interrupted, {total['new']} not started"
+        + ("" if total["done"] == sum(total.values()) else f"; {_left(cpu_s, estimated, unknown)}"),
     ]
     for method, m in by.items():
         c = m.counts
-        unfinished = c["interrupted"] + c["new"]
+        unfinished = c["running"] + c["interrupted"] + c["new"]
         lines.append(
-            f"  {method:<18} {c['done']:>3} done {c['interrupted']:>3} interrupted {c['new']:>3} not started"
+            f"  {method:<18} {c['done']:>3} done {c['running']:>3} running {c['interrupted']:>3} interrupted "
+            f"{c['new']:>3} not started"
             + (f"   {_left(m.left_cpu_s, m.estimated, m.no_estimate)}" if unfinished else "")
         )
         lines += [f"    {p}" for p in m.progress]

@@ -556,11 +556,32 @@ def test_status_counts_done_interrupted_and_new_per_method(tmp_path):
     _tiny_transfer(root / "transfer/centipede-8/memo/seed0", 0)  # a checkpoint, no done marker
     by = experiment_status(spec, "smoke", root)
     assert list(by) == ["expert", "memo", "rl-mlp"]
-    assert by["expert"].counts == {"done": 1, "interrupted": 0, "new": 0}
-    assert by["memo"].counts == {"done": 0, "interrupted": 1, "new": 1}  # imitation new, transfer begun
+    assert by["expert"].counts == {"done": 1, "running": 0, "interrupted": 0, "new": 0}
+    assert by["memo"].counts == {"done": 0, "running": 0, "interrupted": 1, "new": 1}  # transfer begun
     assert by["memo"].progress == ["transfer/centipede-8/memo/seed0 at 1,024 of 3,000 steps"]
     assert by["rl-mlp"].counts["new"] == 1 and len(jobs) == 4
-    assert "1 done, 1 interrupted, 2 not started" in status_lines(spec, "smoke", root)[0]
+    assert "1 done, 0 running, 1 interrupted, 2 not started" in status_lines(spec, "smoke", root)[0]
+
+
+def test_status_tells_a_job_being_run_from_an_interrupted_one_by_its_lock(tmp_path):
+    from memo.experiments.runner import job_lock
+    from memo.experiments.status import experiment_status, status_lines
+    from memo.experiments.storage import file_lock
+
+    spec = load_experiment(_spec(tmp_path, f"transfer_robots: [{ROBOTS / 'centipede-8.yaml'}]\n"))
+    root = tmp_path / "runs"
+    transfer = next(j for j in plan(spec, "smoke", root) if j.name == "transfer/centipede-8/memo/seed0")
+    expert = next(j for j in plan(spec, "smoke", root) if j.name == "pretrain/seed0/expert")
+    _tiny_transfer(root / transfer.name, 0)  # a checkpoint, no done marker
+    with file_lock(job_lock(root, transfer)), file_lock(job_lock(root, expert)):  # as run_job holds it
+        by = experiment_status(spec, "smoke", root)
+        lines = status_lines(spec, "smoke", root)
+    assert by["memo"].counts == {"done": 0, "running": 1, "interrupted": 0, "new": 1}
+    assert by["memo"].progress == ["transfer/centipede-8/memo/seed0 at 1,024 of 3,000 steps (running)"]
+    assert by["expert"].counts["running"] == 1  # started, no checkpoint yet
+    assert "0 done, 2 running, 0 interrupted, 2 not started" in lines[0]
+    after = experiment_status(spec, "smoke", root)  # the lock released: the process ended
+    assert after["memo"].counts["interrupted"] == 1 and after["expert"].counts["new"] == 1
 
 
 def test_status_estimates_the_cpu_time_left_from_finished_jobs_of_the_same_stage(tmp_path):
