@@ -22,10 +22,10 @@ stages:
   # diagnostics out of turn, an hour of CPU or less each, on the results that disagree with the
   # paper: is the claw's the task's reward, is the terrains' MeMo's teacher (at 3 seeds), is
   # MetaMorph level with MeMo on centipede-4, NerveNet above it on the damaged centipede-12,
-  # MeMo's fresh normaliser (30 CPU minutes each)?
-  - title: "diagnostics: the claw on the reference's reward shape; MeMo taught by RL (Modular) on the terrains; MeMo's normaliser on centipede 6 -> 4 and the damaged 12"
+  # MeMo's fresh normaliser, there and on 6 -> 12 (30 CPU minutes each)?
+  - title: "diagnostics: the claw on the reference's reward shape; MeMo taught by RL (Modular) on the terrains; MeMo's normaliser on centipede 6 -> 4, 12 and the damaged 12"
     specs: [../claw-4-to-5-gated.yaml, ../centipede-6-task-transfer-modular-teacher.yaml, ../centipede-6-to-4-pooled.yaml,
-            ../centipede-6-to-12-broken-pooled.yaml]
+            ../centipede-6-to-12-broken-pooled.yaml, ../centipede-6-to-12-pooled.yaml]
     order: method
   # the further pairs and terrains the issue asks for first, then 6 -> 12 (the headline pair), 24 last (the costliest)
   - title: "the graph baselines on the centipede (one centipede-6 pretraining; centipede-4 first, 24 last)"
@@ -65,4 +65,5 @@ overview: [../centipede-6-to-12.yaml, ../worm-6-to-10.yaml, ../hybrid-6-to-10.ya
            ../claw-4-cube-to-sphere-log-std-0.yaml, ../claw-4-to-5-pooled.yaml, ../ref-hybrid-6-to-10.yaml,
            ../ref-worm-6-to-10.yaml, ../centipede-6-task-transfer-new-master.yaml,
            ../centipede-6-task-transfer-modular-teacher.yaml, ../claw-4-to-5-gated.yaml,
-           ../centipede-6-to-4-pooled.yaml, ../centipede-6-to-12-broken-pooled.yaml]
+           ../centipede-6-to-4-pooled.yaml, ../centipede-6-to-12-broken-pooled.yaml,
+           ../centipede-6-to-12-pooled.yaml]
