@@ -22,10 +22,12 @@ stages:
   # diagnostics out of turn, an hour of CPU or less each, on the results that disagree with the
   # paper: is the claw's the task's reward, is the terrains' MeMo's teacher (at 3 seeds), is
   # MetaMorph level with MeMo on centipede-4, NerveNet above it on the damaged centipede-12,
-  # MeMo's fresh normaliser, there and on 6 -> 12 (30 CPU minutes each)?
-  - title: "diagnostics: the claw on the reference's reward shape; MeMo taught by RL (Modular) on the terrains; MeMo's normaliser on centipede 6 -> 4, 12 and the damaged 12"
+  # MeMo's fresh normaliser, there and on 6 -> 12 (30 CPU minutes each), NerveNet's source one
+  # (1.5 core-hours)?
+  - title: "diagnostics: the claw on the reference's reward shape; MeMo taught by RL (Modular) on the terrains; MeMo's normaliser on centipede 6 -> 4, 12 and the damaged 12; NerveNet's on the damaged 12"
     specs: [../claw-4-to-5-gated.yaml, ../centipede-6-task-transfer-modular-teacher.yaml, ../centipede-6-to-4-pooled.yaml,
-            ../centipede-6-to-12-broken-pooled.yaml, ../centipede-6-to-12-pooled.yaml]
+            ../centipede-6-to-12-broken-pooled.yaml, ../centipede-6-to-12-pooled.yaml,
+            ../centipede-6-to-12-broken-graph-fresh.yaml]
     order: method
   # the further pairs and terrains the issue asks for first, then 6 -> 12 (the headline pair), 24 last (the costliest)
   - title: "the graph baselines on the centipede (one centipede-6 pretraining; centipede-4 first, 24 last)"
@@ -66,4 +68,4 @@ overview: [../centipede-6-to-12.yaml, ../worm-6-to-10.yaml, ../hybrid-6-to-10.ya
            ../ref-worm-6-to-10.yaml, ../centipede-6-task-transfer-new-master.yaml,
            ../centipede-6-task-transfer-modular-teacher.yaml, ../claw-4-to-5-gated.yaml,
            ../centipede-6-to-4-pooled.yaml, ../centipede-6-to-12-broken-pooled.yaml,
-           ../centipede-6-to-12-pooled.yaml]
+           ../centipede-6-to-12-pooled.yaml, ../centipede-6-to-12-broken-graph-fresh.yaml]

@@ -137,14 +137,15 @@ def _log_std_args(settings: dict) -> list[str]:
 def _transfer_args(settings: dict, method: str, whole_policy: bool) -> list[str]:
     """`memo transfer`'s flags for `method`. A graph baseline fine-tunes its whole pretrained
     policy from the statistics it was trained with (mapped onto the new robot), not from raw
-    observations: its normaliser is "source". A modular method on a new task in "whole-policy"
+    observations: its normaliser is "source" (the variant's graph_transfer_normalizer; "fresh" is
+    a diagnostic). A modular method on a new task in "whole-policy"
     mode loads its master too and fine-tunes everything, with the variant's normaliser (the
     reference's fresh one: its task transfer passes no --load-ob-rms)."""
     graph = PPO_PRETRAINED.get(method, ("", False))[1]
     return [
         *_log_std_args(settings),
         "--normalizer",
-        "source" if graph else settings["transfer_normalizer"],
+        settings["graph_transfer_normalizer"] if graph else settings["transfer_normalizer"],
         *_policy_args(settings),
         *(["--fine-tune"] if graph or whole_policy else []),
         *(["--load-master"] if whole_policy and not graph else []),

@@ -88,6 +88,10 @@ class Settings(_Strict):
     # the transfer's initial action log-std; the reference's (None) is the CLI's -1.0
     transfer_log_std_init: float | None = None
     transfer_normalizer: Literal["fresh", "pooled"] | None = None
+    # the graph baselines' (NerveNet, MetaMorph) fine-tuning normaliser: "source" (the statistics
+    # the whole pretrained policy was trained with, mapped onto the target: docs/BASELINES.md) or
+    # "fresh" (new statistics, as the reference code's transfer starts every run: a diagnostic)
+    graph_transfer_normalizer: Literal["source", "fresh"] | None = None
     # how MeMo and RL (Modular) transfer to a new task on the train robot: "whole-policy" (the
     # pretrained master too, every weight fine-tuned, the pretraining's rollouts) or "new-master"
     # (as to a new robot); the reference's (None) is the task's: whole-policy for locomotion,
@@ -129,6 +133,7 @@ REFERENCE_SETTINGS = {
     "transfer_log_std": "learned",
     "transfer_log_std_init": None,
     "transfer_normalizer": "fresh",
+    "graph_transfer_normalizer": "source",
     "task_transfer": None,  # the task's (plan.task_transfer)
     "ppo": "reference",
     "pretrain_ppo": "reference",
@@ -331,6 +336,7 @@ TRANSFER_ONLY_SETTINGS = (
     "transfer_log_std",
     "transfer_log_std_init",
     "transfer_normalizer",
+    "graph_transfer_normalizer",
     "task_transfer",
     "ppo",
     "obs_norm_update",

@@ -328,3 +328,26 @@ def test_spec_methods_plan_ppo_pretraining_and_fine_tuned_transfer(tmp_path):
         tr = jobs[f"transfer/centipede-12/{kind}/seed0"]
         assert tr.args[0] == "transfer" and "--fine-tune" in tr.args and tr.after == (pre.name,)
         assert tr.args[tr.args.index("--normalizer") + 1] == "source"  # the pretrained policy's inputs
+
+
+def test_a_spec_can_fine_tune_the_graph_baselines_from_fresh_statistics(tmp_path):
+    base = {
+        "name": "t",
+        "train_robot": str(ROOT / "robots/centipede-6.yaml"),
+        "transfer_robots": [str(ROOT / "robots/centipede-12.yaml")],
+        "task": "locomotion-frozen",
+        "methods": ["memo", "nervenet"],
+        "seeds": [0],
+        "scales": {"smoke": {"expert_steps": 64, "imitation_iterations": 1, "transfer_steps": 64}},
+    }
+
+    def normalizers(settings: dict) -> dict[str, str]:
+        spec = ExperimentSpec.model_validate({**base, "settings": settings})
+        jobs = [j for j in plan(spec, "smoke", tmp_path) if j.args[0] == "transfer"]
+        return {j.method: j.args[j.args.index("--normalizer") + 1] for j in jobs}
+
+    assert normalizers({}) == {"memo": "fresh", "nervenet": "source"}
+    assert normalizers({"graph_transfer_normalizer": "fresh"}) == {"memo": "fresh", "nervenet": "fresh"}
+    assert normalizers({"transfer_normalizer": "pooled"}) == {"memo": "pooled", "nervenet": "source"}
+    with pytest.raises(ValueError, match="graph_transfer_normalizer"):
+        normalizers({"graph_transfer_normalizer": "pooled"})
