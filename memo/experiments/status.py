@@ -34,20 +34,24 @@ class MethodStatus:
     no_estimate: int = 0  # unfinished jobs without
 
 
-def _steps(root: Path, job: Job) -> tuple[int, int | None]:
-    """(steps done, steps planned or None) of a begun PPO job (from its checkpoint; 0 before
-    its first)."""
+def _steps(root: Path, job: Job) -> tuple[int, int | None, str]:
+    """(done, planned or None, unit) of a begun job, from its checkpoint (0 before its first):
+    env steps of a PPO job, DAgger iterations of an imitation."""
     from memo.runs import RunDir, read_checkpoint
 
+    imitation = job.args[0] == "imitate"
+    key, flag, unit = (
+        ("iteration", "--iterations", "iterations") if imitation else ("global_step", "--steps", "steps")
+    )
     run = RunDir(job_dir(root, job))
-    step = int(read_checkpoint(run.latest).get("global_step", 0)) if run.has_checkpoint() else 0
-    total = job.arg("--steps")
-    return step, None if total is None else int(total)
+    done = int(read_checkpoint(run.latest).get(key, 0)) if run.has_checkpoint() else 0
+    total = job.arg(flag)
+    return done, None if total is None else int(total), unit
 
 
-def _progress(name: str, step: int, total: int | None) -> str:
-    """'<name> at <step> of <total> steps' for a begun PPO job."""
-    return f"{name} at {step:,}" + (f" of {total:,} steps" if total else " steps")
+def _progress(name: str, done: int, total: int | None, unit: str) -> str:
+    """'<name> at <done> of <total> <unit>' for a begun job."""
+    return f"{name} at {done:,}" + (f" of {total:,} {unit}" if total else f" {unit}")
 
 
 def _stage(job: Job) -> tuple[str, str]:
@@ -86,9 +90,11 @@ def experiment_status(spec: ExperimentSpec, scale: str, root: Path) -> dict[str,
             continue
         share = 1.0
         if state in ("running", "interrupted"):
-            step, total = _steps(root, job)
-            entry.progress.append(_progress(job.name, step, total) + " (running)" * (state == "running"))
-            share = 1.0 - min(step / total, 1.0) if total else 1.0
+            done, total, unit = _steps(root, job)
+            entry.progress.append(
+                _progress(job.name, done, total, unit) + " (running)" * (state == "running")
+            )
+            share = 1.0 - min(done / total, 1.0) if total else 1.0
         left.append((job, share))
     for job, share in left:
         entry, samples = out[job.method or "expert"], costs.get(_stage(job))

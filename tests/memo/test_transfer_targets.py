@@ -570,18 +570,25 @@ def test_status_tells_a_job_being_run_from_an_interrupted_one_by_its_lock(tmp_pa
 
     spec = load_experiment(_spec(tmp_path, f"transfer_robots: [{ROBOTS / 'centipede-8.yaml'}]\n"))
     root = tmp_path / "runs"
-    transfer = next(j for j in plan(spec, "smoke", root) if j.name == "transfer/centipede-8/memo/seed0")
-    expert = next(j for j in plan(spec, "smoke", root) if j.name == "pretrain/seed0/expert")
+    jobs = {j.name: j for j in plan(spec, "smoke", root)}
+    transfer, expert = jobs["transfer/centipede-8/memo/seed0"], jobs["pretrain/seed0/expert"]
+    imitation = jobs["pretrain/seed0/memo"]
     _tiny_transfer(root / transfer.name, 0)  # a checkpoint, no done marker
+    ckpt = torch.load(root / transfer.name / "checkpoints/latest.pt", weights_only=False)
+    (root / imitation.name / "checkpoints").mkdir(parents=True)  # an imitation 1 DAgger iteration in
+    torch.save({**ckpt, "iteration": 1}, root / imitation.name / "checkpoints/latest.pt")
     with file_lock(job_lock(root, transfer)), file_lock(job_lock(root, expert)):  # as run_job holds it
         by = experiment_status(spec, "smoke", root)
         lines = status_lines(spec, "smoke", root)
-    assert by["memo"].counts == {"done": 0, "running": 1, "interrupted": 0, "new": 1}
-    assert by["memo"].progress == ["transfer/centipede-8/memo/seed0 at 1,024 of 3,000 steps (running)"]
+    assert by["memo"].counts == {"done": 0, "running": 1, "interrupted": 1, "new": 0}
+    assert by["memo"].progress == [
+        "pretrain/seed0/memo at 1 of 2 iterations",
+        "transfer/centipede-8/memo/seed0 at 1,024 of 3,000 steps (running)",
+    ]
     assert by["expert"].counts["running"] == 1  # started, no checkpoint yet
-    assert "0 done, 2 running, 0 interrupted, 2 not started" in lines[0]
+    assert "0 done, 2 running, 1 interrupted, 1 not started" in lines[0]
     after = experiment_status(spec, "smoke", root)  # the lock released: the process ended
-    assert after["memo"].counts["interrupted"] == 1 and after["expert"].counts["new"] == 1
+    assert after["memo"].counts["interrupted"] == 2 and after["expert"].counts["new"] == 1
 
 
 def test_status_estimates_the_cpu_time_left_from_finished_jobs_of_the_same_stage(tmp_path):
