@@ -2,8 +2,8 @@
 anything: per spec and method, how many of its jobs are done, running (a process holds the job's
 lock: memo.experiments.runner's job_running), interrupted (a checkpoint to resume from) or not
 started, read from the run directories (memo.experiments.runner's job_status), and how far each
-running or interrupted job got. A job shared with another experiment (pretraining_from) is listed under each spec
-that plans it, where it lives.
+running or interrupted job got. A job shared with another experiment (pretraining_from) is
+listed under each spec that plans it, where it lives.
 
 It also estimates the CPU time left: each unfinished job costs what the finished jobs of the same
 method and stage (its pretraining, or its transfer to the same target) took, by their done
@@ -28,7 +28,7 @@ STATES = ("done", "running", "interrupted", "new")
 @dataclass
 class MethodStatus:
     counts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(STATES, 0))
-    progress: list[str] = field(default_factory=list)  # begun jobs: "name at step of total steps"
+    progress: list[str] = field(default_factory=list)  # begun jobs: "<name> at <done> of <total> <unit>"
     left_cpu_s: float = 0.0  # estimated CPU seconds of its unfinished jobs that have an estimate
     estimated: int = 0  # unfinished jobs with a finished job of their method and stage to go by
     no_estimate: int = 0  # unfinished jobs without
