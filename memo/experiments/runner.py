@@ -59,7 +59,7 @@ def job_status(root: Path, job: Job) -> str:
 
 def job_lock(root: Path, job: Job) -> Path:
     """The lock a local job holds while it runs (run_job), in the home of its run."""
-    return Path(job.home or root) / ".locks" / (job.name.replace("/", "__") + ".lock")
+    return _lock(Path(job.home or root), job.name)
 
 
 def job_running(root: Path, job: Job) -> bool:
@@ -278,8 +278,9 @@ def _relocate(args: tuple[str, ...], root: str, scratch: Path) -> tuple[str, ...
     )
 
 
-def _lock(scratch: Path, name: str) -> Path:
-    return scratch / ".locks" / (name.replace("/", "__") + ".lock")
+def _lock(folder: Path, name: str) -> Path:
+    """The lock file of job `name` under `folder` (an experiment root or a node's scratch)."""
+    return folder / ".locks" / (name.replace("/", "__") + ".lock")
 
 
 def run_stored_job(

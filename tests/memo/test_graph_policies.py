@@ -309,18 +309,24 @@ def test_nervenet_update_is_a_nervenet_flag(tmp_path):
     assert not (tmp_path / "run").exists()
 
 
-def test_spec_methods_plan_ppo_pretraining_and_fine_tuned_transfer(tmp_path):
-    spec = ExperimentSpec.model_validate(
+def _centipede_spec(methods: list[str], settings: dict | None = None) -> ExperimentSpec:
+    """centipede-6 -> centipede-12 with `methods`, one seed, a tiny smoke scale."""
+    return ExperimentSpec.model_validate(
         {
             "name": "t",
             "train_robot": str(ROOT / "robots/centipede-6.yaml"),
             "transfer_robots": [str(ROOT / "robots/centipede-12.yaml")],
             "task": "locomotion-frozen",
-            "methods": ["nervenet", "metamorph"],
+            "methods": methods,
             "seeds": [0],
             "scales": {"smoke": {"expert_steps": 64, "imitation_iterations": 1, "transfer_steps": 64}},
+            "settings": settings or {},
         }
     )
+
+
+def test_spec_methods_plan_ppo_pretraining_and_fine_tuned_transfer(tmp_path):
+    spec = _centipede_spec(["nervenet", "metamorph"])
     jobs = {j.name: j for j in plan(spec, "smoke", tmp_path)}
     for kind in GRAPH_KINDS:
         pre = jobs[f"pretrain/seed0/{kind}"]
@@ -331,18 +337,8 @@ def test_spec_methods_plan_ppo_pretraining_and_fine_tuned_transfer(tmp_path):
 
 
 def test_a_spec_can_fine_tune_the_graph_baselines_from_fresh_statistics(tmp_path):
-    base = {
-        "name": "t",
-        "train_robot": str(ROOT / "robots/centipede-6.yaml"),
-        "transfer_robots": [str(ROOT / "robots/centipede-12.yaml")],
-        "task": "locomotion-frozen",
-        "methods": ["memo", "nervenet"],
-        "seeds": [0],
-        "scales": {"smoke": {"expert_steps": 64, "imitation_iterations": 1, "transfer_steps": 64}},
-    }
-
     def normalizers(settings: dict) -> dict[str, str]:
-        spec = ExperimentSpec.model_validate({**base, "settings": settings})
+        spec = _centipede_spec(["memo", "nervenet"], settings)
         jobs = [j for j in plan(spec, "smoke", tmp_path) if j.args[0] == "transfer"]
         return {j.method: j.args[j.args.index("--normalizer") + 1] for j in jobs}
 
