@@ -1,10 +1,16 @@
 """What an experiment matrix costs in core-hours: what its finished jobs took, what the rest will.
 
-    .venv/bin/python benchmarks/matrix_cost.py [SPEC ...] [--scale cpu] [--runs runs/experiments]
-        [--out FILE.md]
+    .venv/bin/python benchmarks/matrix_cost.py [SPEC ...] [--matrix experiments/matrix/all.yaml]
+        [--scale cpu] [--runs runs/experiments] [--out FILE.md]
 
-Every spec (default: experiments/*.yaml) is planned at the scale with its runs in
-RUNS/<name>/<scale>; a job shared by several specs (pretraining_from) is counted once.
+Every spec (default: the matrix's, else experiments/*.yaml) is planned at the scale with its
+runs in RUNS/<name>/<scale>; a job shared by several specs (pretraining_from) is counted once.
+With --matrix, a table per stage too: the jobs each stage of the matrix file still queues (in
+the order `memo experiment matrix` runs them, each job under the first stage that selects it)
+and the core-hours they have left.
+  begun jobs      a job interrupted or running counts in full in the total and, in what is
+                  left, only for the share of its planned steps (iterations) its last checkpoint
+                  has not reached
   finished jobs   the CPU seconds their done marker recorded (the `memo` process and its threads);
                   a job resumed across sessions recorded its last try's only, so it is
                   estimated as an unfinished one (below) and counted as finished
@@ -46,6 +52,7 @@ from memo.experiments import load_experiment  # noqa: E402
 from memo.experiments.plan import IMITATION_ABLATION, Job, job_dir, plan  # noqa: E402
 from memo.experiments.runner import DONE_MARKER  # noqa: E402
 from memo.experiments.spec import FINE_TUNED_EXPERT, PPO_PRETRAINED  # noqa: E402
+from memo.experiments.status import share_left  # noqa: E402
 
 
 def policy_kind(job: Job) -> str:
@@ -111,8 +118,12 @@ def main() -> None:
         default=None,
         help="JSON of per-update measurements: read (a class in it is not measured again) and updated",
     )
+    ap.add_argument("--matrix", type=Path, default=None, help="also a table per stage of this matrix file")
     args = ap.parse_args()
-    paths = args.specs or sorted((ROOT / "experiments").glob("*.yaml"))
+    grid = _load_matrix(args.matrix) if args.matrix is not None else None
+    paths = args.specs or ([] if grid else sorted((ROOT / "experiments").glob("*.yaml")))
+    if grid is not None:  # every spec of its stages is planned, so each queued job has its estimate
+        paths = list(dict.fromkeys(p.resolve() for p in [*paths, *_matrix_spec_paths(grid)]))
     # Specs that pretrain their own first: a shared pretraining job counts under its owner.
     specs = sorted((load_experiment(p) for p in paths), key=lambda s: s.pretraining_from is not None)
 
@@ -167,8 +178,9 @@ def main() -> None:
     ]
     grand = np.zeros(2)
     by_method: dict[str, float] = {}
+    left_of: dict[Path, float] = {}  # unfinished job's directory -> its CPU seconds still to run
     for name, jobs in by_spec.items():
-        done, left, n_done = 0.0, 0.0, 0
+        done, left, n_done, whole = 0.0, 0.0, 0, 0.0
         for job, root in jobs:
             cpu = finished_cpu(root, job)
             if cpu is None:
@@ -176,15 +188,20 @@ def main() -> None:
             if finished(root, job):
                 done, n_done = done + cpu, n_done + 1
             else:
-                left += cpu
+                left_of[job_dir(root, job)] = cpu * share_left(root, job)
+                left += left_of[job_dir(root, job)]
+            whole += cpu
             method = job.method or "expert"  # the expert's jobs carry no method
             by_method[method] = by_method.get(method, 0.0) + cpu
         grand += (done, left)
         lines.append(f"| {name} | {len(jobs)} | {n_done} | {done / 3600:.1f} | {left / 3600:.1f} | "
-                     f"{(done + left) / 3600:.1f} |")  # fmt: skip
+                     f"{whole / 3600:.1f} |")  # fmt: skip
+    grand_total = sum(by_method.values())
     lines.append(
-        f"| **all** | | | {grand[0] / 3600:.1f} | {grand[1] / 3600:.1f} | **{grand.sum() / 3600:.1f}** |"
+        f"| **all** | | | {grand[0] / 3600:.1f} | {grand[1] / 3600:.1f} | **{grand_total / 3600:.1f}** |"
     )
+    if grid is not None:
+        lines += ["", *stage_lines(grid, args.scale, args.runs, left_of)]
     lines += ["", "By method (pretraining and transfers, finished and to come):", "", "| method | core-h |"]
     lines += ["| --- | --- |"] + [
         f"| {m} | {c / 3600:.1f} |" for m, c in sorted(by_method.items(), key=lambda kv: -kv[1])
@@ -200,6 +217,34 @@ def main() -> None:
     print(text)
     if args.out is not None:
         args.out.write_text(text)
+
+
+def stage_lines(grid, scale: str, runs: Path, left_of: dict[Path, float]) -> list[str]:
+    """Per stage of the matrix: the jobs it still queues and their core-hours left."""
+    from memo.experiments.runner import plan_stages, queue_stages
+
+    queued = queue_stages(grid.stages, plan_stages(grid.stages, scale, runs))
+    lines = [
+        "By stage of the matrix (what `memo experiment matrix` runs next, stage by stage):",
+        "",
+        "| stage | jobs to run | remaining core-h (est.) |",
+        "| --- | --- | --- |",
+    ]
+    for i, (stage, jobs) in enumerate(zip(grid.stages, queued, strict=True), 1):
+        left = sum(left_of[q.key] for q in jobs)  # every queued job is unfinished: in left_of
+        lines.append(f"| {i}. {stage.title} | {len(jobs)} | {left / 3600:.1f} |")
+    return lines
+
+
+def _load_matrix(path: Path):
+    from memo.experiments.matrix import load_matrix
+
+    return load_matrix(path)
+
+
+def _matrix_spec_paths(grid) -> list[Path]:
+    """The spec files of a matrix's stages, each once."""
+    return list(dict.fromkeys(Path(spec.source) for stage in grid.stages for spec in stage.specs))
 
 
 def calibration(jobs: list[tuple[Job, Path]], cache: dict[str, float]) -> dict[str, tuple[float, int]]:

@@ -34,7 +34,7 @@ class MethodStatus:
     no_estimate: int = 0  # unfinished jobs without
 
 
-def _steps(root: Path, job: Job) -> tuple[int, int | None, str]:
+def job_steps(root: Path, job: Job) -> tuple[int, int | None, str]:
     """(done, planned or None, unit) of a begun job, from its checkpoint (0 before its first):
     env steps of a PPO job, DAgger iterations of an imitation."""
     from memo.runs import RunDir, read_checkpoint
@@ -47,6 +47,17 @@ def _steps(root: Path, job: Job) -> tuple[int, int | None, str]:
     done = int(read_checkpoint(run.latest).get(key, 0)) if run.has_checkpoint() else 0
     total = job.arg(flag)
     return done, None if total is None else int(total), unit
+
+
+def share_left(root: Path, job: Job) -> float:
+    """The share of a job's planned steps (an imitation's iterations) still to run, by its last
+    checkpoint: 1.0 for a job not begun or without a planned total."""
+    done, total, _ = job_steps(root, job)
+    return _share_left(done, total)
+
+
+def _share_left(done: int, total: int | None) -> float:
+    return 1.0 - min(done / total, 1.0) if total else 1.0
 
 
 def _progress(name: str, done: int, total: int | None, unit: str) -> str:
@@ -90,11 +101,11 @@ def experiment_status(spec: ExperimentSpec, scale: str, root: Path) -> dict[str,
             continue
         share = 1.0
         if state in ("running", "interrupted"):
-            done, total, unit = _steps(root, job)
+            done, total, unit = job_steps(root, job)
             entry.progress.append(
                 _progress(job.name, done, total, unit) + " (running)" * (state == "running")
             )
-            share = 1.0 - min(done / total, 1.0) if total else 1.0
+            share = _share_left(done, total)
         left.append((job, share))
     for job, share in left:
         entry, samples = out[job.method or "expert"], costs.get(_stage(job))

@@ -545,7 +545,7 @@ def test_an_interrupted_run_is_not_resumed_under_other_arguments(tmp_path, monke
 
 
 def test_status_counts_done_interrupted_and_new_per_method(tmp_path):
-    from memo.experiments.status import experiment_status, status_lines
+    from memo.experiments.status import experiment_status, share_left, status_lines
 
     spec = load_experiment(_spec(tmp_path, f"transfer_robots: [{ROBOTS / 'centipede-8.yaml'}]\n"))
     root = tmp_path / "runs"
@@ -561,6 +561,9 @@ def test_status_counts_done_interrupted_and_new_per_method(tmp_path):
     assert by["memo"].progress == ["transfer/centipede-8/memo/seed0 at 1,024 of 3,000 steps"]
     assert by["rl-mlp"].counts["new"] == 1 and len(jobs) == 4
     assert "1 done, 0 running, 1 interrupted, 2 not started" in status_lines(spec, "smoke", root)[0]
+    # what benchmarks/matrix_cost.py counts as left of a begun job and of one not begun
+    assert share_left(root, jobs["transfer/centipede-8/memo/seed0"]) == pytest.approx(1 - 1024 / 3000)
+    assert share_left(root, jobs["transfer/centipede-8/rl-mlp/seed0"]) == 1.0
 
 
 def test_status_tells_a_job_being_run_from_an_interrupted_one_by_its_lock(tmp_path):
