@@ -134,6 +134,9 @@ def matrix(
     dry_run: bool = typer.Option(
         False, "--dry-run", help="print each stage's jobs to run, in order; run nothing"
     ),
+    status: bool = typer.Option(
+        False, "--status", help="print how far each stage is (jobs done, running, begun); run nothing"
+    ),
 ):
     """Every stage of a matrix file in one Ray session, a stage's jobs before the next stage's
     (a core a stage's last jobs leave free takes the next stage's first), then the overview
@@ -144,6 +147,13 @@ def matrix(
     where = runs or DEFAULT_RUNS
     try:
         grid = load_matrix(matrix_path)
+        if status:
+            from memo.experiments.status import matrix_status_lines
+
+            titles = [stage.title for stage in grid.stages]
+            planned = plan_stages(grid.stages, scale, where)
+            typer.echo("\n".join(matrix_status_lines(titles, planned, Path(where).absolute())))
+            return
         if dry_run:
             queue = queue_stages(grid.stages, plan_stages(grid.stages, scale, where))
             typer.echo("\n".join(_stage_lines(grid.stages, queue, where)))

@@ -3,7 +3,8 @@ anything: per spec and method, how many of its jobs are done, running (a process
 lock: memo.experiments.runner's job_running), interrupted (a checkpoint to resume from) or not
 started, read from the run directories (memo.experiments.runner's job_status), and how far each
 running or interrupted job got. A job shared with another experiment (pretraining_from) is
-listed under each spec that plans it, where it lives.
+listed under each spec that plans it, where it lives. `memo experiment matrix FILE --status`
+says the same per stage of a matrix file (matrix_status_lines).
 
 It also estimates the CPU time left: each unfinished job costs what the finished jobs of the same
 method and stage (its pretraining, or its transfer to the same target) took, by their done
@@ -81,6 +82,14 @@ def _finished_cpu_s(root: Path, job: Job) -> float | None:
     return float(marker["cpu_s"]) if ok else None
 
 
+def job_state(root: Path, job: Job) -> str:
+    """One of STATES: a job killed before its first checkpoint (stillborn) is "new" (it starts
+    over); an unfinished one whose lock a process holds is "running"."""
+    status = job_status(root, job)
+    state = "new" if status == "stillborn" else status
+    return "running" if state != "done" and job_running(root, job) else state
+
+
 def experiment_status(spec: ExperimentSpec, scale: str, root: Path) -> dict[str, MethodStatus]:
     """method ("expert" for the experts) -> its jobs' states and estimated CPU time left, in the
     spec's order."""
@@ -88,10 +97,7 @@ def experiment_status(spec: ExperimentSpec, scale: str, root: Path) -> dict[str,
     costs: dict[tuple[str, str], list[float]] = {}
     left: list[tuple[Job, float]] = []  # unfinished jobs, the share of each still to run
     for job in plan(spec, scale, root):
-        status = job_status(root, job)
-        state = "new" if status == "stillborn" else status
-        if state != "done" and job_running(root, job):
-            state = "running"
+        state = job_state(root, job)
         entry = out.setdefault(job.method or "expert", MethodStatus())
         entry.counts[state] += 1
         if state == "done":
@@ -149,4 +155,32 @@ def status_lines(spec: ExperimentSpec, scale: str, root: Path) -> list[str]:
             + (f"   {_left(m.left_cpu_s, m.estimated, m.no_estimate)}" if unfinished else "")
         )
         lines += [f"    {p}" for p in m.progress]
+    return lines
+
+
+def matrix_status_lines(titles: list[str], planned: list, runs: Path) -> list[str]:
+    """`memo experiment matrix FILE --status`: per stage (its title and, from
+    runner.plan_stages, the jobs it selects), how many are done, running, interrupted and not
+    started, and how far each begun one is; a job several stages select counts under the first,
+    as the matrix runs it."""
+    seen: set[Path] = set()
+    lines = []
+    for i, (title, specs) in enumerate(zip(titles, planned, strict=True), 1):
+        counts, begun = dict.fromkeys(STATES, 0), []
+        for _spec, root, jobs in specs:
+            for job in jobs:
+                if job_dir(root, job) in seen:
+                    continue
+                seen.add(job_dir(root, job))
+                state = job_state(root, job)
+                counts[state] += 1
+                if state in ("running", "interrupted"):
+                    where = job_dir(root, job)
+                    name = str(where.relative_to(runs)) if where.is_relative_to(runs) else job.name
+                    begun.append(_progress(name, *job_steps(root, job)) + " (running)" * (state == "running"))
+        lines.append(
+            f"stage {i}/{len(titles)}: {title}: {counts['done']} done, {counts['running']} running, "
+            f"{counts['interrupted']} interrupted, {counts['new']} not started"
+        )
+        lines += [f"  {b}" for b in begun]
     return lines

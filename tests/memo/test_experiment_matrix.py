@@ -144,6 +144,56 @@ def test_a_dry_run_lists_each_stages_jobs_and_runs_nothing(tmp_path, monkeypatch
     assert not runs.exists()
 
 
+def test_status_tells_how_far_each_stage_is_and_runs_nothing(tmp_path):
+    """Per stage: its jobs done, running, interrupted and not started (a job two stages select
+    under the first), and how far a begun one is, from its checkpoint."""
+    import torch
+
+    from memo.cli import app
+    from memo.experiments.runner import DONE_MARKER, job_lock
+    from memo.experiments.storage import file_lock
+    from memo.runs.files import CHECKPOINT_FORMAT, REQUIRED_KEYS
+
+    spec = EXPERIMENTS / "centipede-6-to-4.yaml"
+    path = _write(
+        tmp_path,
+        f"stages:\n  - {{title: first, specs: [{spec}], methods: [memo]}}\n  - {{title: rest, specs: [{spec}]}}\n",
+    )
+    runs = tmp_path / "runs"
+    pretrain, target = (
+        runs / "centipede-6-to-12/smoke/pretrain",
+        runs / "centipede-6-to-4/smoke/transfer/centipede-4",
+    )
+    (pretrain / "seed0/expert").mkdir(parents=True)
+    (pretrain / "seed0/expert" / DONE_MARKER).write_text("{}")
+    checkpoint = {**dict.fromkeys(REQUIRED_KEYS), "format": CHECKPOINT_FORMAT, "global_step": 1024}
+    for begun in ("memo/seed0", "rl-mlp/seed0"):  # the first stage's and the second's
+        (target / begun / "checkpoints").mkdir(parents=True)
+        torch.save(checkpoint, target / begun / "checkpoints/latest.pt")
+    grid = load_matrix(path)
+    running = next(
+        j for _, _, jobs in plan_stages(grid.stages, "smoke", runs)[1] for j in jobs if "rl-mlp" in j.name
+    )
+    with file_lock(job_lock(runs / "centipede-6-to-4/smoke", running)):
+        result = CliRunner().invoke(
+            app, ["experiment", "matrix", str(path), "--scale", "smoke", "--runs", str(runs), "--status"]
+        )
+    assert result.exit_code == 0, result.output
+    lines = result.output.splitlines()
+    first = re.fullmatch(r"stage 1/2: first: 1 done, 0 running, 1 interrupted, (\d+) not started", lines[0])
+    assert first, lines[0]
+    assert lines[1].startswith("  centipede-6-to-4/smoke/transfer/centipede-4/memo/seed0 at 1,024 of ")
+    rest = lines.index(next(line for line in lines if line.startswith("stage 2/2: rest")))
+    assert re.match(r"stage 2/2: rest: 0 done, 1 running, 0 interrupted, \d+ not started", lines[rest])
+    assert lines[rest + 1].endswith(" steps (running)") and "/rl-mlp/seed0 at 1,024" in lines[rest + 1]
+    # the expert done is the first stage's (its memo needs it): not counted again in the second
+    assert all("expert" not in line for line in lines[rest:])
+    assert sorted(p.name for p in runs.iterdir()) == [
+        "centipede-6-to-12",
+        "centipede-6-to-4",
+    ]  # nothing written
+
+
 @pytest.mark.parametrize("relative", [False, True], ids=["absolute-runs", "relative-runs"])
 def test_a_pretraining_two_specs_share_is_queued_once(tmp_path, monkeypatch, relative):
     """centipede-6-to-4 takes its pretraining from centipede-6-to-12 (pretraining_from): with
