@@ -23,11 +23,12 @@ stages:
   # paper: is the claw's the task's reward, is the terrains' MeMo's teacher (at 3 seeds), is
   # MetaMorph level with MeMo on centipede-4, NerveNet above it on the damaged centipede-12,
   # MeMo's fresh normaliser, there and on 6 -> 12 (30 CPU minutes each), NerveNet's source one
-  # (1.5 core-hours)?
-  - title: "diagnostics: the claw on the reference's reward shape; MeMo taught by RL (Modular) on the terrains; MeMo's normaliser on centipede 6 -> 4, 12 and the damaged 12; NerveNet's on the damaged 12"
+  # (1.5 core-hours)? on the terrains, where the graph baselines fine-tune from their trained
+  # statistics, MeMo's and RL (Modular)'s fresh ones (2 core-hours, added 2026-12-24)?
+  - title: "diagnostics: the claw on the reference's reward shape; MeMo taught by RL (Modular) on the terrains; MeMo's normaliser on centipede 6 -> 4, 12 and the damaged 12; NerveNet's on the damaged 12; MeMo's and RL (Modular)'s on the terrains"
     specs: [../claw-4-to-5-gated.yaml, ../centipede-6-task-transfer-modular-teacher.yaml, ../centipede-6-to-4-pooled.yaml,
             ../centipede-6-to-12-broken-pooled.yaml, ../centipede-6-to-12-pooled.yaml,
-            ../centipede-6-to-12-broken-graph-fresh.yaml]
+            ../centipede-6-to-12-broken-graph-fresh.yaml, ../centipede-6-task-transfer-source-stats.yaml]
     order: method
   # the further pairs and terrains the issue asks for first, then 6 -> 12 (the headline pair), 24 last (the costliest)
   - title: "the graph baselines on the centipede (one centipede-6 pretraining; centipede-4 first, 24 last)"
@@ -68,4 +69,5 @@ overview: [../centipede-6-to-12.yaml, ../worm-6-to-10.yaml, ../hybrid-6-to-10.ya
            ../ref-worm-6-to-10.yaml, ../centipede-6-task-transfer-new-master.yaml,
            ../centipede-6-task-transfer-modular-teacher.yaml, ../claw-4-to-5-gated.yaml,
            ../centipede-6-to-4-pooled.yaml, ../centipede-6-to-12-broken-pooled.yaml,
-           ../centipede-6-to-12-pooled.yaml, ../centipede-6-to-12-broken-graph-fresh.yaml]
+           ../centipede-6-to-12-pooled.yaml, ../centipede-6-to-12-broken-graph-fresh.yaml,
+           ../centipede-6-task-transfer-source-stats.yaml]

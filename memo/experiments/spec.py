@@ -87,7 +87,11 @@ class Settings(_Strict):
     transfer_log_std: Literal["learned", "fixed"] | None = None
     # the transfer's initial action log-std; the reference's (None) is the CLI's -1.0
     transfer_log_std_init: float | None = None
-    transfer_normalizer: Literal["fresh", "pooled"] | None = None
+    # MeMo's and RL (Modular)'s transfer normaliser (memo transfer --normalizer): "fresh" (the
+    # reference's), "pooled" (the source's module statistics, frozen with the modules) or
+    # "source" (pooled and the source's global statistics; on a new task on the train robot,
+    # exactly the statistics the policy was trained with, as the graph baselines fine-tune)
+    transfer_normalizer: Literal["fresh", "pooled", "source"] | None = None
     # the graph baselines' (NerveNet, MetaMorph) fine-tuning normaliser: "source" (the statistics
     # the whole pretrained policy was trained with, mapped onto the target: docs/BASELINES.md) or
     # "fresh" (new statistics, as the reference code's transfer starts every run: a diagnostic)

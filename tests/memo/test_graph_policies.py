@@ -345,5 +345,6 @@ def test_a_spec_can_fine_tune_the_graph_baselines_from_fresh_statistics(tmp_path
     assert normalizers({}) == {"memo": "fresh", "nervenet": "source"}
     assert normalizers({"graph_transfer_normalizer": "fresh"}) == {"memo": "fresh", "nervenet": "fresh"}
     assert normalizers({"transfer_normalizer": "pooled"}) == {"memo": "pooled", "nervenet": "source"}
+    assert normalizers({"transfer_normalizer": "source"}) == {"memo": "source", "nervenet": "source"}
     with pytest.raises(ValueError, match="graph_transfer_normalizer"):
         normalizers({"graph_transfer_normalizer": "pooled"})
