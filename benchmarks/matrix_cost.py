@@ -49,8 +49,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from memo.experiments import load_experiment  # noqa: E402
+from memo.experiments.matrix import load_matrix  # noqa: E402
 from memo.experiments.plan import IMITATION_ABLATION, Job, job_dir, plan  # noqa: E402
-from memo.experiments.runner import DONE_MARKER  # noqa: E402
+from memo.experiments.runner import DONE_MARKER, plan_stages, queue_stages  # noqa: E402
 from memo.experiments.spec import FINE_TUNED_EXPERT, PPO_PRETRAINED  # noqa: E402
 from memo.experiments.status import share_left  # noqa: E402
 
@@ -120,7 +121,7 @@ def main() -> None:
     )
     ap.add_argument("--matrix", type=Path, default=None, help="also a table per stage of this matrix file")
     args = ap.parse_args()
-    grid = _load_matrix(args.matrix) if args.matrix is not None else None
+    grid = load_matrix(args.matrix) if args.matrix is not None else None
     paths = args.specs or ([] if grid else sorted((ROOT / "experiments").glob("*.yaml")))
     if grid is not None:  # every spec of its stages is planned, so each queued job has its estimate
         paths = list(dict.fromkeys(p.resolve() for p in [*paths, *_matrix_spec_paths(grid)]))
@@ -221,8 +222,6 @@ def main() -> None:
 
 def stage_lines(grid, scale: str, runs: Path, left_of: dict[Path, float]) -> list[str]:
     """Per stage of the matrix: the jobs it still queues and their core-hours left."""
-    from memo.experiments.runner import plan_stages, queue_stages
-
     queued = queue_stages(grid.stages, plan_stages(grid.stages, scale, runs))
     lines = [
         "By stage of the matrix (what `memo experiment matrix` runs next, stage by stage):",
@@ -234,12 +233,6 @@ def stage_lines(grid, scale: str, runs: Path, left_of: dict[Path, float]) -> lis
         left = sum(left_of[q.key] for q in jobs)  # every queued job is unfinished: in left_of
         lines.append(f"| {i}. {stage.title} | {len(jobs)} | {left / 3600:.1f} |")
     return lines
-
-
-def _load_matrix(path: Path):
-    from memo.experiments.matrix import load_matrix
-
-    return load_matrix(path)
 
 
 def _matrix_spec_paths(grid) -> list[Path]:

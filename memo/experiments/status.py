@@ -169,13 +169,13 @@ def matrix_status_lines(titles: list[str], planned: list, runs: Path) -> list[st
         counts, begun = dict.fromkeys(STATES, 0), []
         for _spec, root, jobs in specs:
             for job in jobs:
-                if job_dir(root, job) in seen:
+                where = job_dir(root, job)
+                if where in seen:
                     continue
-                seen.add(job_dir(root, job))
+                seen.add(where)
                 state = job_state(root, job)
                 counts[state] += 1
                 if state in ("running", "interrupted"):
-                    where = job_dir(root, job)
                     name = str(where.relative_to(runs)) if where.is_relative_to(runs) else job.name
                     begun.append(_progress(name, *job_steps(root, job)) + " (running)" * (state == "running"))
         lines.append(
