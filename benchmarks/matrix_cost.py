@@ -189,8 +189,9 @@ def main() -> None:
             if finished(root, job):
                 done, n_done = done + cpu, n_done + 1
             else:
-                left_of[job_dir(root, job)] = cpu * share_left(root, job)
-                left += left_of[job_dir(root, job)]
+                where = job_dir(root, job)
+                left_of[where] = cpu * share_left(root, job)
+                left += left_of[where]
             whole += cpu
             method = job.method or "expert"  # the expert's jobs carry no method
             by_method[method] = by_method.get(method, 0.0) + cpu

@@ -7,10 +7,9 @@ and keeps it when it resumes, so a run begun under one memo and resumed under an
 first one's zero-shot (docs/RESULTS.md, task transfer: four such runs, 2026-12-24). Each run's
 recorded command (its experiment-job.json) is run again for one PPO update into a temporary
 folder, with one torch thread as the runner sets it, and the two zero-shots compared: "same"
-to 1e-9 or "DIFFERENT". --fix copies the new zero_shot.json over a different one. A transfer
-whose new master is drawn at random (a structure transfer, or a task transfer in new-master mode)
-evaluates that draw, which the code before it can change: there the recorded value is the run's
-own and stands. About 10 CPU seconds a run.
+to 1e-9 or "DIFFERENT". --fix copies the new zero_shot.json over a different one. A new
+master's initialisation is seeded by the run's --seed, so a transfer with one evaluates the same
+draw again. About 10 CPU seconds a run.
 """
 
 from __future__ import annotations
@@ -24,7 +23,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-ZERO_SHOT = "zero_shot.json"
+from memo.transfer import ZERO_SHOT
 
 
 def one_update(args: list[str], out: Path) -> list[str]:
