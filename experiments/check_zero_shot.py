@@ -2,9 +2,11 @@
 
     .venv/bin/python experiments/check_zero_shot.py RUN_DIR... [--fix]
 
-A transfer writes zero_shot.json (the policy as loaded, deterministic episodes) when it starts,
-and keeps it when it resumes, so a run begun under one memo and resumed under another keeps the
-first one's zero-shot (docs/RESULTS.md, task transfer: four such runs, 2026-12-24). Each run's
+A transfer writes zero_shot.json (the policy as loaded, deterministic episodes) when it starts.
+Until 2026-12-24 a resume kept it, so a run begun under one memo and resumed under another kept
+the first one's zero-shot (docs/RESULTS.md, task transfer: 24 such runs); a resume now evaluates
+it again and replaces a different one with a warning (memo.transfer.record_zero_shot), and this
+script checks a finished run, or one resumed before that. Each run's
 recorded command (its experiment-job.json) is run again for one PPO update into a temporary
 folder, with one torch thread as the runner sets it, and the two zero-shots compared: "same"
 to 1e-9 or "DIFFERENT". --fix copies the new zero_shot.json over a different one. A new

@@ -320,10 +320,13 @@ def transfer(
     policy.log_std.requires_grad_(cfg.log_std_mode == "learned")
     norm = transfer_normalizer(src.norm, src_cfg, pcfg, norm_types, cfg.normalizer, freeze=not cfg.fine_tune)
     trainer = PPO(env, policy, spec.ppo, seed=spec.seed, norm=norm)
-    start_or_resume(run, trainer, spec, pcfg, robot, resume)
-    if not resume and cfg.zero_shot_episodes > 0:
+    zero_shot = None
+    if cfg.zero_shot_episodes > 0:  # before a resume loads the trained weights: the policy as loaded
         zero_norm = zero_shot_normalizer(src.norm, src_cfg, pcfg, norm_types)
-        write_zero_shot(run, robot, spec, policy, zero_norm, cfg.zero_shot_episodes)
+        zero_shot = evaluate_zero_shot(robot, spec, policy, zero_norm, cfg.zero_shot_episodes)
+    start_or_resume(run, trainer, spec, pcfg, robot, resume)
+    if zero_shot is not None:
+        record_zero_shot(run, zero_shot)
     run_ppo(
         run,
         trainer,
@@ -345,18 +348,45 @@ def zero_shot_normalizer(src_norm: RunningNorm, src: PolicyConfig, dst: PolicyCo
     return transfer_normalizer(src_norm, src, dst, types, "source", freeze=True)
 
 
-def write_zero_shot(run: RunDir, robot, spec: RunSpec, policy, norm: RunningNorm, episodes: int) -> dict:
+def evaluate_zero_shot(robot, spec: RunSpec, policy, norm: RunningNorm, episodes: int) -> dict:
     """Evaluate `policy` as loaded, deterministically, on envs of its own (the training envs
-    and every random stream training draws from are untouched); write run/zero_shot.json."""
-    import json
-
+    and every random stream training draws from are untouched)."""
     from memo.ppo import evaluate
-    from memo.runs import atomic_write_text
 
     env = make_env(robot, spec.task, min(episodes, 8), spec.seed + 104_729, spec.env_options)
-    result = {**evaluate(env, policy, norm, episodes, seed=spec.seed + 104_729), "step": 0}
-    atomic_write_text(run.path / ZERO_SHOT, json.dumps(result, indent=2))
-    return result
+    return {**evaluate(env, policy, norm, episodes, seed=spec.seed + 104_729), "step": 0}
+
+
+def record_zero_shot(run: RunDir, result: dict) -> None:
+    """Write run/zero_shot.json. A resumed run evaluated its zero-shot again (the same policy as
+    loaded, the same episodes): if the one recorded at its start differs, the code changed since
+    then (docs/RESULTS.md: 24 such runs found on 2026-12-24), so the current one is written, the
+    old kept under "replaced", and a warning says so."""
+    import json
+    import math
+    import warnings
+
+    from memo.runs import atomic_write_text
+
+    path = run.path / ZERO_SHOT
+    old = json.loads(path.read_text()) if path.is_file() else None
+    if old is not None and _same_zero_shot(old, result):
+        return
+    if old is not None:
+        old.pop("replaced", None)
+        result = {**result, "replaced": old}
+        warnings.warn(
+            f"{path} recorded a zero-shot return of {old.get('eval_return', math.nan):.4f}; the policy "
+            f"as loaded gives {result['eval_return']:.4f} with this memo (the code changed since the "
+            "run began): the current one is written, the old kept under 'replaced'",
+            stacklevel=2,
+        )
+    atomic_write_text(path, json.dumps(result, indent=2))
+
+
+def _same_zero_shot(old: dict, new: dict) -> bool:
+    keys = ("return", "eval_return", "episodes")
+    return all(k in old and abs(float(old[k]) - float(new[k])) <= 1e-9 for k in keys)
 
 
 def loaded_type_names(run: str | Path) -> list[str]:

@@ -3,6 +3,7 @@
 across specs."""
 
 import json
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -110,8 +111,8 @@ def test_an_unknown_broken_joint_names_the_file_the_field_and_the_joints(tmp_pat
     assert "seg0/left_leg/hip_yaw" in msg  # the joints it could have named
 
 
-def _tiny_transfer(out, zero_shot: int, env_options=None):
-    ppo = PPOConfig(total_steps=1024, num_envs=4, num_steps=128, minibatches=2, epochs=2)
+def _tiny_transfer(out, zero_shot: int, env_options=None, steps=1024, resume=False):
+    ppo = PPOConfig(total_steps=steps, num_envs=4, num_steps=128, minibatches=2, epochs=2)
     cfg = TransferConfig(zero_shot_episodes=zero_shot)
     torch.manual_seed(0)  # the new master's initialisation, as `memo transfer --seed 0` seeds it
     return transfer(
@@ -122,6 +123,7 @@ def _tiny_transfer(out, zero_shot: int, env_options=None):
         ppo,
         0,
         cfg,
+        resume=resume,
         show_progress=False,
         env_options=env_options,
     )
@@ -135,6 +137,23 @@ def test_zero_shot_is_written_and_leaves_training_as_it_was(tmp_path):
     assert not (without.path / ZERO_SHOT).exists()
     # the evaluation draws from none of training's random streams
     assert _learning(with_zs.path) == _learning(without.path)
+
+
+def test_a_resume_evaluates_the_zero_shot_again_and_replaces_a_stale_one_with_a_warning(tmp_path):
+    run = _tiny_transfer(tmp_path / "r", 4, steps=512)
+    path = run.path / ZERO_SHOT
+    recorded = path.read_text()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the same code gives the same zero-shot: nothing said
+        _tiny_transfer(tmp_path / "r", 4, steps=1024, resume=True)
+    assert path.read_text() == recorded
+    stale = {**json.loads(recorded), "eval_return": -1.0}  # as if begun under another memo
+    path.write_text(json.dumps(stale))
+    with pytest.warns(UserWarning, match=r"zero-shot return of -1.0000.*the code changed"):
+        _tiny_transfer(tmp_path / "r", 4, steps=1536, resume=True)
+    mended = json.loads(path.read_text())
+    assert mended.pop("replaced") == stale and mended == json.loads(recorded)
+    assert len(_learning(run.path)) == 1 + 1536 // 512  # training went on as before
 
 
 def _learning(run: Path) -> list[list[str]]:
