@@ -158,11 +158,14 @@ def zero_shot_table(root: Path, jobs_by: dict[str, list[Job]]) -> list[str]:
     from memo.transfer import ZERO_SHOT
 
     found: dict[str, list[dict]] = {}
+    replaced: list[str] = []
     for method, jobs in jobs_by.items():
         for job in jobs:
             path = root / job.name / ZERO_SHOT
             if path.is_file():
                 found.setdefault(method, []).append(json.loads(path.read_text()))
+                if "replaced" in found[method][-1]:
+                    replaced.append(job.name)
     if not found:
         return []
     grasp = any("success_rate" in r for rs in found.values() for r in rs)
@@ -187,6 +190,9 @@ def zero_shot_table(root: Path, jobs_by: dict[str, list[Job]]) -> list[str]:
         if grasp:
             row += f" {100 * np.mean([r.get('success_rate', 0.0) for r in results]):.0f}% |"
         lines.append(row + f" {len(results)} |")
+    if replaced:  # memo.transfer.record_zero_shot: the code changed between a run's start and a resume
+        lines += ["", f"Re-evaluated on a resume (the code changed since the run began; the old value under "
+                  f"`replaced` in its zero_shot.json): {', '.join(f'`{n}`' for n in replaced)}."]  # fmt: skip
     return ["\n".join(lines)]
 
 

@@ -301,6 +301,13 @@ def test_report_titles_task_targets_and_gives_the_zero_shot_table(tmp_path):
     assert "centipede-6: locomotion-frozen -> locomotion-gap" in text
     assert "Zero-shot" in text and "| memo | 5.00 +- 0.00 | 1 |" in text
     assert "| rl-mlp | " in text and "| rl-mlp | 0" not in text.split("Zero-shot")[1]
+    assert "Re-evaluated on a resume" not in text
+    memo_job = next(j for j in plan(spec, "smoke", root) if j.robot and j.method == "memo")
+    path = root / memo_job.name / ZERO_SHOT  # as record_zero_shot leaves a stale one it replaced
+    path.write_text(json.dumps({**json.loads(path.read_text()), "replaced": {"eval_return": 1.0}}))
+    text = reporting.write_report(spec, "smoke", root, "cmd").read_text()
+    assert "Re-evaluated on a resume (the code changed since the run began" in text
+    assert f"`{memo_job.name}`" in text.split("Re-evaluated on a resume")[1]
 
 
 def test_overview_has_one_row_per_pair_across_specs_and_a_figure(tmp_path):
