@@ -8,8 +8,8 @@ the first one's zero-shot (docs/RESULTS.md, task transfer: 24 such runs); a resu
 it again and replaces a different one with a warning (memo.transfer.record_zero_shot), and this
 script checks a finished run, or one resumed before that. Each run's
 recorded command (its experiment-job.json) is run again for one PPO update into a temporary
-folder, with one torch thread as the runner sets it, and the two zero-shots compared: "same"
-to 1e-9 or "DIFFERENT". --fix copies the new zero_shot.json over a different one. A new
+folder, with one torch thread as the runner sets it, and the two zero-shots compared as a resume
+compares them (memo.transfer.same_zero_shot): "same" or "DIFFERENT". --fix copies the new zero_shot.json over a different one. A new
 master's initialisation is seeded by the run's --seed, so a transfer with one evaluates the same
 draw again. About 10 CPU seconds a run.
 """
@@ -25,7 +25,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from memo.transfer import ZERO_SHOT
+from memo.transfer import ZERO_SHOT, same_zero_shot
 
 
 def one_update(args: list[str], out: Path) -> list[str]:
@@ -58,11 +58,12 @@ def main() -> None:
     for run in args.runs:
         fresh = zero_shot_again(run)
         try:
-            old = json.loads((run / ZERO_SHOT).read_text())["eval_return"]
-            new = json.loads(fresh.read_text())["eval_return"]
-            same = abs(new - old) < 1e-9
+            old, new = (json.loads(path.read_text()) for path in (run / ZERO_SHOT, fresh))
+            same = same_zero_shot(old, new)
             print(
-                f"{run}: recorded {old:.2f}, again {new:.2f}: {'same' if same else 'DIFFERENT'}", flush=True
+                f"{run}: recorded {old['eval_return']:.2f}, again {new['eval_return']:.2f}: "
+                f"{'same' if same else 'DIFFERENT'}",
+                flush=True,
             )
             if args.fix and not same:
                 shutil.copy(fresh, run / ZERO_SHOT)

@@ -370,7 +370,7 @@ def record_zero_shot(run: RunDir, result: dict) -> None:
 
     path = run.path / ZERO_SHOT
     old = json.loads(path.read_text()) if path.is_file() else None
-    if old is not None and _same_zero_shot(old, result):
+    if old is not None and same_zero_shot(old, result):
         return
     if old is not None:
         old.pop("replaced", None)
@@ -384,7 +384,8 @@ def record_zero_shot(run: RunDir, result: dict) -> None:
     atomic_write_text(path, json.dumps(result, indent=2))
 
 
-def _same_zero_shot(old: dict, new: dict) -> bool:
+def same_zero_shot(old: dict, new: dict) -> bool:
+    """Two zero_shot.json results of the same evaluation agree (to 1e-9: it is deterministic)."""
     keys = ("return", "eval_return", "episodes")
     return all(k in old and abs(float(old[k]) - float(new[k])) <= 1e-9 for k in keys)
 
