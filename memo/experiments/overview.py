@@ -75,6 +75,21 @@ def _cell(row: report.Row | None) -> str:
     return f"{row.final:.1f} +- {row.final_std:.1f}{star}"
 
 
+def _ratio_cell(g: Group) -> str:
+    """The row's ratio; when MeMo never reaches the best baseline, also its ratio to the best
+    baseline it does reach (`report.ratios_by_baseline`), as the per-spec report lists them all."""
+    if g.ratio is None:
+        return "-"
+    text = report.format_ratio(g.ratio)
+    if g.ratio.value is None:
+        reached = [(m, r) for m, r in report.ratios_by_baseline(g.curves).items() if r.value is not None]
+        if reached:
+            m, r = reached[0]
+            x = f"{r.value:.2f}x"
+            text += f"; {'>= ' + x + ' (a bound)' if r.bound else x} vs {m}, the best baseline MeMo reaches"
+    return text
+
+
 def overview_lines(pairs: list[Pair], methods: list[str], missing: list[str], command: str) -> list[str]:
     cols = ["experiment", "transfer", *methods, "best baseline", f"MeMo ratio ({report.PAPER_RATIO})"]
     lines = [
@@ -86,7 +101,7 @@ def overview_lines(pairs: list[Pair], methods: list[str], missing: list[str], co
         "seed, return without the action penalty, mean +- std over seeds; * = not all seeds finished; "
         f"- = not in that spec; {NOT_YET} = in it, nothing logged yet). Ratio: the best baseline's whole budget over the steps MeMo's smoothed "
         "curve needs to first reach the baseline's final return (the paper's), each row against its "
-        "own best baseline. Per-spec reports, with the commits the runs were made at: "
+        "own best baseline (and, where MeMo never reaches it, against the best baseline it does). Per-spec reports, with the commits the runs were made at: "
         "`<runs>/<experiment>/<scale>/report/REPORT.md`.",
         "",
         "| " + " | ".join(cols) + " |",
@@ -95,7 +110,7 @@ def overview_lines(pairs: list[Pair], methods: list[str], missing: list[str], co
     for pair in pairs:
         g = pair.group
         by = {r.method: r for r in g.rows}
-        ratio = report.format_ratio(g.ratio) if g.ratio is not None else "-"
+        ratio = _ratio_cell(g)
         name = pair.spec.name + (PUBLISHED_MARK if pair.published else "")
         cells = [name, pair.title]
         cells += [_cell(by.get(m)) if m in pair.spec.methods else "-" for m in methods]

@@ -21,6 +21,9 @@ The numbers, defined once here and used by the experiment report and `memo demo`
   set by the log's resolution and is printed as ">= X x (a bound ...)", never as a plain number.
 - a second ratio, named "first crossing vs first crossing": the best baseline's own first
   crossing of its final return (on its smoothed curve) over MeMo's first crossing of it.
+- MeMo against each baseline (`ratios_by_baseline`): the paper's ratio with each comparable
+  baseline's final return as the target in turn, for when the best is out of MeMo's reach and
+  the next is not (never bold: the headline is the ratio to the best).
 """
 
 from __future__ import annotations
@@ -178,18 +181,35 @@ def best_baseline(curves: dict[str, Curve]) -> str | None:
     (their curve's last step within 5% of the longest): a baseline interrupted after a few
     rollouts has a "final" return from its start, and neither its return nor its short budget
     is what the ratio means. All baselines compete when none ran that far."""
+    pool = comparable_baselines(curves)
+    return max(pool, key=lambda m: final_return(pool[m])) if pool else None
+
+
+def comparable_baselines(curves: dict[str, Curve]) -> dict[str, Curve]:
+    """The baselines that compete for best (see `best_baseline`): those that ran as far as any
+    method, or every baseline when none did."""
     baselines = {m: c for m, c in curves.items() if m in BASELINES}
     if not baselines:
-        return None
+        return {}
     longest = max(float(c.steps[-1]) for c in curves.values())
     complete = {m: c for m, c in baselines.items() if float(c.steps[-1]) >= 0.95 * longest}
-    pool = complete or baselines
-    return max(pool, key=lambda m: final_return(pool[m]))
+    return complete or baselines
 
 
-def sample_efficiency(curves: dict[str, Curve], memo: str = "memo") -> Ratio:
-    """The paper's ratio, and the first-crossing one, of method `memo` to the best baseline."""
-    best = best_baseline(curves)
+def ratios_by_baseline(curves: dict[str, Curve], memo: str = "memo") -> dict[str, Ratio]:
+    """MeMo's ratio against each comparable baseline in turn (its final return the target), best
+    first: what the one ratio against the best hides when the best is far ahead of the rest."""
+    if memo not in curves:
+        return {}
+    pool = comparable_baselines(curves)
+    order = sorted(pool, key=lambda m: -final_return(pool[m]))
+    return {m: sample_efficiency(curves, memo, against=m) for m in order}
+
+
+def sample_efficiency(curves: dict[str, Curve], memo: str = "memo", against: str | None = None) -> Ratio:
+    """The paper's ratio, and the first-crossing one, of method `memo` to the best baseline (or
+    to the baseline `against`)."""
+    best = best_baseline(curves) if against is None else against
     if best is None:
         return Ratio(None, reason="no baseline in this experiment")
     base = curves[best]
@@ -201,9 +221,8 @@ def sample_efficiency(curves: dict[str, Curve], memo: str = "memo") -> Ratio:
     memo_steps, res = first_crossing(c, target), resolution(c)
     common = dict(baseline=best, target=target, budget=budget, baseline_steps=base_steps, resolution=res)
     if memo_steps is None:
-        return Ratio(
-            None, memo_steps=None, reason="MeMo never reached the best baseline's final return", **common
-        )
+        whose = "the best baseline's" if against is None else f"{best}'s"
+        return Ratio(None, memo_steps=None, reason=f"MeMo never reached {whose} final return", **common)
     bound = memo_steps <= float(c.steps[0])
     base_first = base_steps is not None and base_steps <= float(base.steps[0])
     crossing, note = None, ""
@@ -329,8 +348,10 @@ def markdown_table(
     ratio: Ratio,
     budget: str,
     notes: list[str] | tuple[str, ...] = (),
+    against: dict[str, Ratio] | None = None,
 ) -> str:
-    """One comparison: the table, how its numbers are defined, the ratios, then `notes`."""
+    """One comparison: the table, how its numbers are defined, the ratios (and, given `against`,
+    MeMo's against each baseline: `ratios_by_baseline`), then `notes`."""
 
     def fmt(x):
         return "never" if x is None else f"{x:,.0f}"
@@ -374,9 +395,33 @@ def markdown_table(
             for r in rows
         ]
     lines += [""] + [x for line in ratio_lines(ratio) for x in (line, "")]
+    table = baseline_ratio_table(against or {})
+    lines += table + [""] * bool(table)
     for note in notes:
         lines += [note, ""]
     return "\n".join(lines).rstrip("\n") + "\n"
+
+
+def baseline_ratio_table(ratios: dict[str, Ratio]) -> list[str]:
+    """MeMo against each baseline as Markdown lines (none for fewer than two baselines: the one
+    ratio above says it all). Never bold: the headline ratio is the best baseline's."""
+    if len(ratios) < 2:
+        return []
+    lines = [
+        f"MeMo against each baseline ({PAPER_RATIO}, as above: the baseline's whole budget over the "
+        "steps MeMo's smoothed curve needs to first reach that baseline's final return):",
+        "",
+        "| baseline | its final return | MeMo's smoothed curve first reaches it at | ratio |",
+        "| --- | --- | --- | --- |",
+    ]
+    for name, r in ratios.items():
+        reach = "never" if r.memo_steps is None else f"{r.memo_steps:,.0f}"
+        if r.value is None:
+            value = "not defined"
+        else:
+            value = f">= {_x(r.value)} (a bound)" if r.bound else _x(r.value)
+        lines.append(f"| {name} | {r.target:.2f} | {reach} | {value} |")
+    return lines
 
 
 def write_curves_csv(path: Path, curves: dict[str, Curve]) -> None:

@@ -146,6 +146,35 @@ def test_ratio_undefined_when_memo_never_reaches_the_best_baseline():
     assert "not defined (MeMo never reached" in report.format_ratio(ratio)
 
 
+def test_memo_against_each_baseline_when_the_best_is_out_of_reach():
+    # nervenet ends at 10, out of MeMo's reach; rl-mlp ends at 4 (budget 3000); MeMo (0, 0, then
+    # 8) first reaches 4 on its smoothed curve at 400 (as in the constructed example above).
+    curves = {
+        m: report.mean_curve([r])
+        for m, r in (
+            ("nervenet", _run([10.0] * 30)),
+            ("rl-mlp", _run([0.0] * 10 + [4.0] * 20)),
+            ("memo", _run([0.0, 0.0] + [8.0] * 28)),
+        )
+    }
+    rows, best, ratio = report.comparison(curves)
+    assert best == "nervenet" and ratio.value is None
+    against = report.ratios_by_baseline(curves)
+    assert list(against) == ["nervenet", "rl-mlp"]  # best first
+    assert against["nervenet"].value is None and "nervenet's final return" in against["nervenet"].reason
+    assert against["rl-mlp"].value == pytest.approx(3000 / 400) and against["rl-mlp"].memo_steps == 400
+    table = report.markdown_table("t", rows, best, ratio, "budget", against=against)
+    assert "not defined (MeMo never reached the best baseline's final return)" in table
+    assert "| nervenet | 10.00 | never | not defined |" in table
+    assert "| rl-mlp | 4.00 | 400 | 7.50x |" in table and "**7.50x**" not in table
+    # one baseline: its ratio above is the whole story, no second table
+    alone = {m: curves[m] for m in ("rl-mlp", "memo")}
+    rows, best, ratio = report.comparison(alone)
+    table = report.markdown_table("t", rows, best, ratio, "budget", against=report.ratios_by_baseline(alone))
+    assert "against each baseline" not in table and "**7.50x**" in table
+    assert report.ratios_by_baseline({"rl-mlp": curves["rl-mlp"]}) == {}  # no MeMo run
+
+
 def test_demo_uses_the_shared_ratio(tmp_path):
     from memo.demo import DemoResult, table
 

@@ -11,7 +11,7 @@ import pytest
 import torch
 
 from memo.errors import RunError
-from memo.experiments import overview, reporting
+from memo.experiments import overview, report, reporting
 from memo.experiments.plan import plan
 from memo.experiments.runner import DONE_MARKER
 from memo.experiments.spec import load_experiment
@@ -329,6 +329,25 @@ def test_overview_has_one_row_per_pair_across_specs_and_a_figure(tmp_path):
     assert "not-run" in text.split("No runs yet:")[1]
     assert (tmp_path / "out/overview.png").stat().st_size > 10_000
     assert (tmp_path / "out/overview.csv").read_text().count("\n") == 1 + 3 * 2
+
+
+def test_overview_gives_the_ratio_to_the_best_baseline_memo_reaches_when_the_best_is_out_of_reach(tmp_path):
+    runs = tmp_path / "runs"
+    spec = load_experiment(
+        _spec(tmp_path, "transfer_tasks: [locomotion-gap]\n", "far", "memo, rl-mlp, rl-modular")
+    )
+    ends = {"memo": 20, "rl-mlp": 10, "rl-modular": 40}  # rl-modular out of MeMo's reach
+    for job in (j for j in plan(spec, "smoke", runs / spec.name / "smoke") if j.robot):
+        _fake_run(runs / spec.name / "smoke", job, np.linspace(1, ends[job.method], 30))
+    text = overview.write_overview([spec], "smoke", runs, tmp_path / "out", "cmd").read_text()
+    row = next(line for line in text.splitlines() if line.startswith("| far"))
+    group = reporting.read_groups(spec, "smoke", runs / spec.name / "smoke")[0]
+    reached = report.ratios_by_baseline(group.curves)["rl-mlp"]
+    assert group.best == "rl-modular" and group.ratio.value is None and reached.value > 1
+    assert row.endswith(
+        f"| rl-modular | not defined (MeMo never reached the best baseline's final return); "
+        f"{reached.value:.2f}x vs rl-mlp, the best baseline MeMo reaches |"
+    )
 
 
 def test_overview_tells_a_method_to_come_from_one_not_in_the_spec(tmp_path):
