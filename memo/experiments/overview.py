@@ -85,8 +85,7 @@ def _ratio_cell(g: Group) -> str:
         reached = [(m, r) for m, r in report.ratios_by_baseline(g.curves).items() if r.value is not None]
         if reached:
             m, r = reached[0]
-            x = f"{r.value:.2f}x"
-            text += f"; {'>= ' + x + ' (a bound)' if r.bound else x} vs {m}, the best baseline MeMo reaches"
+            text += f"; {report.format_short_ratio(r)} vs {m}, the best baseline MeMo reaches"
     return text
 
 

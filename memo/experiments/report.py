@@ -416,12 +416,15 @@ def baseline_ratio_table(ratios: dict[str, Ratio]) -> list[str]:
     ]
     for name, r in ratios.items():
         reach = "never" if r.memo_steps is None else f"{r.memo_steps:,.0f}"
-        if r.value is None:
-            value = "not defined"
-        else:
-            value = f">= {_x(r.value)} (a bound)" if r.bound else _x(r.value)
-        lines.append(f"| {name} | {r.target:.2f} | {reach} | {value} |")
+        lines.append(f"| {name} | {r.target:.2f} | {reach} | {format_short_ratio(r)} |")
     return lines
+
+
+def format_short_ratio(r: Ratio) -> str:
+    """The paper's ratio in a table cell or a clause: plain, '>= X (a bound)', or 'not defined'."""
+    if r.value is None:
+        return "not defined"
+    return f">= {_x(r.value)} (a bound)" if r.bound else _x(r.value)
 
 
 def write_curves_csv(path: Path, curves: dict[str, Curve]) -> None:
