@@ -32,15 +32,14 @@ import argparse
 import copy
 import dataclasses
 import math
+import sys
 import tempfile
 from pathlib import Path
 
 import torch
 
-ROOT = Path(__file__).resolve().parents[1]
-IMITATION = ROOT / "experiments/runs/centipede-6-to-12/cpu/pretrain/seed0/memo"
-SETTINGS = ["--task", "locomotion-frozen", "--num-envs", "8", "--num-steps", "256"]
-SETTINGS += ["--minibatches", "32", "--seed", "0", "--quiet"]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from ppo_trust_region import IMITATION, ROOT, job_command, run_patched  # noqa: E402  (a sibling script)
 
 
 def replica(trainer, ppo_cls, dtype: torch.dtype, changes: dict, reshuffle: bool = False):
@@ -90,10 +89,7 @@ def rms(x: torch.Tensor) -> float:
 def compare_updates(args: list[str], updates: int, changes: dict | None = None) -> list[dict]:
     """Run the `memo` command `args`; each of its first `updates` updates is run again by a
     float64, a float32 and a reshuffled float32 replica (with the PPO settings `changes`)."""
-    from typer.testing import CliRunner
-
     import memo.ppo as ppo
-    from memo.cli import app
 
     changes = changes or {}
     rows: list[dict] = []
@@ -122,13 +118,7 @@ def compare_updates(args: list[str], updates: int, changes: dict | None = None) 
         )
         return own
 
-    ppo.PPO.update = compared
-    try:
-        result = CliRunner().invoke(app, args)
-    finally:
-        ppo.PPO.update = update
-    if result.exit_code != 0:
-        raise SystemExit(f"{result.output}\n{result.exception!r}") from result.exception
+    run_patched(ppo.PPO, "update", compared, args)
     return rows
 
 
@@ -159,15 +149,9 @@ def main() -> None:
     args = ap.parse_args()
     changes = {"epochs": args.replica_epochs, "clip": args.replica_clip}
     changes = {k: v for k, v in changes.items() if v is not None}
-    steps = ["--steps", str(2048 * args.updates)]
     with tempfile.TemporaryDirectory() as tmp:
-        out = ["--out", str(Path(tmp) / "run")]
-        if args.kind == "memo":
-            cmd = ["transfer", "--from", str(args.source), "--to", str(args.to), "--log-std-mode", "learned"]
-            cmd += ["--normalizer", "fresh", "--master-input", "full", "--critic-input", "full"]
-        else:
-            cmd = ["train", str(args.to), "--policy", "mlp", "--local-frame", "module"]
-        rows = compare_updates(cmd + SETTINGS + steps + out, args.updates, changes)
+        cmd = job_command(args.kind, args.source, args.to, 2048 * args.updates, Path(tmp) / "run")
+        rows = compare_updates(cmd, args.updates, changes)
     settings = ", ".join(f"{k} {v}" for k, v in changes.items()) or "the job's settings"
     print_table(f"{args.kind} -> {args.to.name}: each update in float32 and in float64 ({settings})", rows)
 

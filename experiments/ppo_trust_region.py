@@ -23,16 +23,39 @@ import torch
 
 ROOT = Path(__file__).resolve().parents[1]
 IMITATION = ROOT / "experiments/runs/centipede-6-to-12/cpu/pretrain/seed0/memo"
-SETTINGS = ["--task", "locomotion-frozen", "--steps", "2048", "--num-envs", "8", "--num-steps", "256"]
+SETTINGS = ["--task", "locomotion-frozen", "--num-envs", "8", "--num-steps", "256"]
 SETTINGS += ["--minibatches", "32", "--seed", "0", "--quiet"]
+
+
+def run_patched(cls, name: str, replacement, args: list[str]) -> None:
+    """Run the `memo` command `args` with cls.name replaced by `replacement` (restored after)."""
+    from typer.testing import CliRunner
+
+    from memo.cli import app
+
+    original = getattr(cls, name)
+    setattr(cls, name, replacement)
+    try:
+        result = CliRunner().invoke(app, args)
+    finally:
+        setattr(cls, name, original)
+    if result.exit_code != 0:
+        raise SystemExit(f"{result.output}\n{result.exception!r}") from result.exception
+
+
+def job_command(kind: str, source: Path, to: Path, steps: int, out: Path) -> list[str]:
+    """The matrix job's `memo` command: MeMo's transfer from `source`, or RL (MLP) on `to`."""
+    if kind == "memo":
+        cmd = ["transfer", "--from", str(source), "--to", str(to), "--log-std-mode", "learned"]
+        cmd += ["--normalizer", "fresh", "--master-input", "full", "--critic-input", "full"]
+    else:
+        cmd = ["train", str(to), "--policy", "mlp", "--local-frame", "module"]
+    return cmd + SETTINGS + ["--steps", str(steps), "--out", str(out)]
 
 
 def first_update_stats(args: list[str]) -> torch.Tensor:
     """[epochs x minibatches, 4] STAT_NAMES of the first update of the `memo` command `args`."""
-    from typer.testing import CliRunner
-
     import memo.ppo as ppo
-    from memo.cli import app
 
     seen: list[torch.Tensor] = []
     backward = ppo.PPO._backward
@@ -42,13 +65,7 @@ def first_update_stats(args: list[str]) -> torch.Tensor:
         seen.append(stats.detach().clone())
         return stats
 
-    ppo.PPO._backward = recording
-    try:
-        result = CliRunner().invoke(app, args)
-    finally:
-        ppo.PPO._backward = backward
-    if result.exit_code != 0:
-        raise SystemExit(result.output)
+    run_patched(ppo.PPO, "_backward", recording, args)
     return torch.stack(seen)
 
 
@@ -59,13 +76,7 @@ def main() -> None:
     ap.add_argument("--to", type=Path, default=ROOT / "robots/centipede-12.yaml")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        out = ["--out", str(Path(tmp) / "run")]
-        if args.kind == "memo":
-            cmd = ["transfer", "--from", str(args.source), "--to", str(args.to), "--log-std-mode", "learned"]
-            cmd += ["--normalizer", "fresh", "--master-input", "full", "--critic-input", "full"]
-        else:
-            cmd = ["train", str(args.to), "--policy", "mlp", "--local-frame", "module"]
-        stats = first_update_stats(cmd + SETTINGS + out)
+        stats = first_update_stats(job_command(args.kind, args.source, args.to, 2048, Path(tmp) / "run"))
     epochs = stats.view(10, -1, 4)  # STAT_NAMES: pg_loss, v_loss, approx_kl, clipfrac
     print(f"{args.kind}: the first update, {epochs.shape[1]} minibatches an epoch")
     print("| epoch | approx KL, first minibatch | mean | max | clip fraction, mean |")
