@@ -1,10 +1,10 @@
 """Does float32 change a PPO update, where the reference code runs in float64?
 
 For each of the first UPDATES updates of a matrix-style job (a MeMo transfer, or RL (MLP) from
-scratch), the update is run twice from the same state and the same rollout: as the job runs it
-(float32), and with the policy, the rollout, the flat parameters and Adam in float64
-(`torch.set_default_dtype(torch.float64)`, what the reference's `train_rl.py` sets), the same
-minibatch order and clip. The job then goes on from its float32 update. Printed per update:
+scratch), the update is run again from the same state and the same rollout with the policy, the
+rollout, the flat parameters and Adam in float64 (`torch.set_default_dtype(torch.float64)`, what
+the reference's `train_rl.py` sets), the same minibatch order and clip, beside the job's own
+float32 update. The job then goes on from its float32 update. Printed per update:
 
 - approx. KL (PPO's own, the mean over the update's minibatches) in float32 and in float64;
 - the update's size: the RMS over the rollout's states and joints of how far it moved the
