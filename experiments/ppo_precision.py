@@ -1,10 +1,10 @@
 """Does float32 change a PPO update, where the reference code runs in float64?
 
-For each of the first UPDATES updates of a matrix-style job (a MeMo transfer, or RL (MLP) from
-scratch), the update is run again from the same state and the same rollout with the policy, the
-rollout, the flat parameters and Adam in float64 (`torch.set_default_dtype(torch.float64)`, what
-the reference's `train_rl.py` sets), the same minibatch order and clip, beside the job's own
-float32 update. The job then goes on from its float32 update. Printed per update:
+For each of the first UPDATES updates of a matrix-style job (a MeMo transfer, RL (MLP) from
+scratch, or a graph baseline's fine-tuned transfer), the update is run again from the same state
+and the same rollout with the policy, the rollout, the flat parameters and Adam in float64
+(`torch.set_default_dtype(torch.float64)`, what the reference's `train_rl.py` sets), the same
+minibatch order and clip, beside the job's own float32 update. The job then goes on from its float32 update. Printed per update:
 
 - approx. KL (PPO's own, the mean over the update's minibatches) in float32 and in float64;
 - the update's size: the RMS over the rollout's states and joints of how far it moved the
@@ -15,13 +15,15 @@ float32 update. The job then goes on from its float32 update. Printed per update
 
     .venv/bin/python experiments/ppo_precision.py memo [--from IMITATION_RUN] [--to ROBOT] [--updates N]
     .venv/bin/python experiments/ppo_precision.py mlp [--to ROBOT] [--updates N]
+    .venv/bin/python experiments/ppo_precision.py nervenet | metamorph [--from PRETRAINING_RUN] [--to ROBOT]
     .venv/bin/python experiments/ppo_precision.py mlp --replica-epochs 3   # or --replica-clip 1e9
 
 With --replica-epochs or --replica-clip the replicas run those PPO settings instead of the job's
 (the job itself is unchanged): the comparison is then between the float32 and float64 replicas,
 and the control column is left empty.
 
-Defaults: the centipede 6 -> 12 matrix's seed-0 imitation and robots/centipede-12.yaml, rollouts
+Defaults: the centipede 6 -> 12 matrix's seed-0 imitation (a graph baseline: its seed-0
+pretraining) and robots/centipede-12.yaml, rollouts
 of 8 x 256 steps, 32 minibatches, 10 epochs, seed 0, 3 updates (docs/MEMO.md, "Two differences
 kept"). About a minute of one core per update.
 """
@@ -39,7 +41,7 @@ from pathlib import Path
 import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from ppo_trust_region import IMITATION, ROOT, job_command, run_patched  # noqa: E402  (a sibling script)
+from ppo_trust_region import KINDS, ROOT, job_command, run_patched  # noqa: E402  (a sibling script)
 
 
 def replica(trainer, ppo_cls, dtype: torch.dtype, changes: dict, reshuffle: bool = False):
@@ -140,8 +142,8 @@ def print_table(title: str, rows: list[dict]) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("kind", choices=["memo", "mlp"])
-    ap.add_argument("--from", dest="source", type=Path, default=IMITATION)
+    ap.add_argument("kind", choices=KINDS)
+    ap.add_argument("--from", dest="source", type=Path, help="the imitation or graph pretraining run")
     ap.add_argument("--to", type=Path, default=ROOT / "robots/centipede-12.yaml")
     ap.add_argument("--updates", type=int, default=3)
     ap.add_argument("--replica-epochs", type=int, help="the replicas' PPO epochs (the job's: 10)")

@@ -1,12 +1,14 @@
 """How far one PPO update moves a policy: the approx. KL and clip fraction of every minibatch of
-the first update, epoch by epoch, for a MeMo transfer (a fresh master over frozen modules) and
-for RL (MLP) from scratch, with the matrix job's settings (docs/MEMO.md, "PPO's trust region in
+the first update, epoch by epoch, for a MeMo transfer (a fresh master over frozen modules), for
+RL (MLP) from scratch, or for a graph baseline fine-tuned whole, with the matrix job's settings (docs/MEMO.md, "PPO's trust region in
 the transfer").
 
     .venv/bin/python experiments/ppo_trust_region.py memo [--from IMITATION_RUN] [--to ROBOT]
     .venv/bin/python experiments/ppo_trust_region.py mlp [--to ROBOT]
+    .venv/bin/python experiments/ppo_trust_region.py nervenet | metamorph [--from PRETRAINING_RUN] [--to ROBOT]
 
-Defaults: the centipede 6 -> 12 matrix's seed-0 imitation and robots/centipede-12.yaml, one
+Defaults: the centipede 6 -> 12 matrix's seed-0 imitation (a graph baseline: its seed-0
+pretraining) and robots/centipede-12.yaml, one
 rollout of 8 x 256 steps, 32 minibatches, 10 epochs, seed 0 (as `memo experiment run` writes
 the job; the run goes to a temporary folder). The statistics are PPO's own (memo.ppo
 policy_loss: approx. KL (ratio - 1) - log ratio, clip fraction |ratio - 1| > 0.2), one per
@@ -22,7 +24,9 @@ from pathlib import Path
 import torch
 
 ROOT = Path(__file__).resolve().parents[1]
-IMITATION = ROOT / "experiments/runs/centipede-6-to-12/cpu/pretrain/seed0/memo"
+PRETRAINING = ROOT / "experiments/runs/centipede-6-to-12/cpu/pretrain/seed0"
+IMITATION = PRETRAINING / "memo"
+KINDS = ["memo", "mlp", "nervenet", "metamorph"]
 SETTINGS = ["--task", "locomotion-frozen", "--num-envs", "8", "--num-steps", "256"]
 SETTINGS += ["--minibatches", "32", "--seed", "0", "--quiet"]
 
@@ -43,13 +47,18 @@ def run_patched(cls, name: str, replacement, args: list[str]) -> None:
         raise SystemExit(f"{result.output}\n{result.exception!r}") from result.exception
 
 
-def job_command(kind: str, source: Path, to: Path, steps: int, out: Path) -> list[str]:
-    """The matrix job's `memo` command: MeMo's transfer from `source`, or RL (MLP) on `to`."""
-    if kind == "memo":
-        cmd = ["transfer", "--from", str(source), "--to", str(to), "--log-std-mode", "learned"]
-        cmd += ["--normalizer", "fresh", "--master-input", "full", "--critic-input", "full"]
-    else:
+def job_command(kind: str, source: Path | None, to: Path, steps: int, out: Path) -> list[str]:
+    """The matrix job's `memo` command: MeMo's transfer from `source` (default: the 6 -> 12
+    matrix's seed-0 imitation), RL (MLP) on `to`, or a graph baseline's fine-tuned transfer
+    from `source` (default: the matrix's seed-0 pretraining of that kind)."""
+    if kind == "mlp":
         cmd = ["train", str(to), "--policy", "mlp", "--local-frame", "module"]
+        return cmd + SETTINGS + ["--steps", str(steps), "--out", str(out)]
+    source = source or PRETRAINING / kind
+    cmd = ["transfer", "--from", str(source), "--to", str(to), "--log-std-mode", "learned"]
+    cmd += ["--normalizer", "fresh" if kind == "memo" else "source"]
+    cmd += ["--master-input", "full", "--critic-input", "full"]
+    cmd += [] if kind == "memo" else ["--fine-tune"]
     return cmd + SETTINGS + ["--steps", str(steps), "--out", str(out)]
 
 
@@ -71,8 +80,8 @@ def first_update_stats(args: list[str]) -> torch.Tensor:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("kind", choices=["memo", "mlp"])
-    ap.add_argument("--from", dest="source", type=Path, default=IMITATION)
+    ap.add_argument("kind", choices=KINDS)
+    ap.add_argument("--from", dest="source", type=Path, help="the imitation or graph pretraining run")
     ap.add_argument("--to", type=Path, default=ROOT / "robots/centipede-12.yaml")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:

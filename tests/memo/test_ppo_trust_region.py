@@ -22,3 +22,15 @@ def test_first_update_statistics_per_minibatch(tiny_pretrained, tmp_path):
     assert stats[0, 2] == pytest.approx(0.0, abs=1e-6) and stats[0, 3] == 0  # before any step
     assert (stats[1:, 2] > 0).any()  # the update moves the policy
     assert torch.equal(trust.first_update_stats([*cmd[:-1], str(tmp_path / "again")]), stats)  # seeded
+
+
+def test_the_matrix_job_commands(tmp_path):
+    to = ROOT / "robots/centipede-12.yaml"
+    graph = trust.job_command("nervenet", None, to, 2048, tmp_path / "run")
+    assert graph[:3] == ["transfer", "--from", str(trust.PRETRAINING / "nervenet")]
+    assert "--fine-tune" in graph and graph[graph.index("--normalizer") + 1] == "source"
+    memo = trust.job_command("memo", None, to, 4096, tmp_path / "run")
+    assert memo[2] == str(trust.IMITATION) and "--fine-tune" not in memo
+    assert memo[memo.index("--normalizer") + 1] == "fresh" and memo[memo.index("--steps") + 1] == "4096"
+    mlp = trust.job_command("mlp", None, to, 2048, tmp_path / "run")
+    assert mlp[:4] == ["train", str(to), "--policy", "mlp"]
