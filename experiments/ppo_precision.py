@@ -44,14 +44,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from ppo_trust_region import KINDS, ROOT, job_command, run_patched  # noqa: E402  (a sibling script)
 
 
-def replica(trainer, ppo_cls, dtype: torch.dtype, changes: dict, reshuffle: bool = False):
+def replica(trainer, dtype: torch.dtype, changes: dict, reshuffle: bool = False):
     """A PPO trainer that shares nothing with `trainer`: its policy, flat parameters, Adam state
     and generator copied and cast to `dtype`, its config with `changes`; with `reshuffle`, a
     generator of another seed instead (other minibatches of the same rollout). Call it under
     torch.set_default_dtype(dtype): the flat parameters and the update's buffers take it."""
     import memo.ppo as ppo
 
-    twin = ppo_cls.__new__(ppo_cls)
+    twin = type(trainer).__new__(type(trainer))
     twin.cfg = dataclasses.replace(trainer.cfg, **changes)
     twin.env, twin.update_idx = trainer.env, trainer.update_idx
     twin.policy = copy.deepcopy(trainer.policy).to(dtype)
@@ -73,7 +73,7 @@ def replica_update(trainer, rollout: dict, update, dtype: torch.dtype, changes: 
     default = torch.get_default_dtype()
     torch.set_default_dtype(dtype)
     try:
-        twin = replica(trainer, type(trainer), dtype, changes, reshuffle)
+        twin = replica(trainer, dtype, changes, reshuffle)
         return twin, update(twin, {k: v.to(dtype) for k, v in rollout.items()})
     finally:
         torch.set_default_dtype(default)
