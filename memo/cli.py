@@ -33,6 +33,7 @@ def _ppo(
     value_clip=True,
     adv_norm="batch",
     obs_norm_update="step",
+    target_kl=None,
 ):
     """The PPO config of a run on `task`; lr_horizon None: the reference's for the task."""
     from memo.ppo import PPOConfig
@@ -50,6 +51,7 @@ def _ppo(
             clip_value_loss=value_clip,
             adv_norm=adv_norm,
             obs_norm_update=obs_norm_update,
+            target_kl=target_kl,
         )
     except ValueError as err:
         raise RunError(str(err)) from None
@@ -130,6 +132,11 @@ OBS_NORM_UPDATE = typer.Option(
     help="observation statistics take in each step's observations as they arrive (the "
     "reference's VecNormalize) | rollout: each rollout's after it (this project's before 2026-12-15)",
 )
+TARGET_KL = typer.Option(
+    None,
+    help="end each PPO update at the first minibatch whose approx. KL from the rollout's policy "
+    "exceeds 1.5 x this (Stable-Baselines3's target_kl; default: none, every epoch runs, as the reference)",
+)
 MASTER_INPUT = typer.Option(
     "full", help="modular: the master reads the full observation (reference) | global"
 )
@@ -166,6 +173,7 @@ def train(
     value_clip: bool = VALUE_CLIP,
     adv_norm: str = ADV_NORM,
     obs_norm_update: str = OBS_NORM_UPDATE,
+    target_kl: float = TARGET_KL,
     hidden: str = typer.Option(
         "64,64",
         help="mlp: the actor's and critic's widths, or 'reference' (obs -> D -> L x D -> actions, "
@@ -220,6 +228,7 @@ def train(
                 value_clip,
                 adv_norm,
                 obs_norm_update,
+                target_kl,
             ),
             seed,
             _net(
@@ -457,6 +466,7 @@ def transfer(
     value_clip: bool = VALUE_CLIP,
     adv_norm: str = ADV_NORM,
     obs_norm_update: str = OBS_NORM_UPDATE,
+    target_kl: float = TARGET_KL,
     fine_tune: bool = typer.Option(False, "--fine-tune", help="train the loaded modules too"),
     load_master: bool = typer.Option(
         False,
@@ -520,6 +530,7 @@ def transfer(
                 value_clip,
                 adv_norm,
                 obs_norm_update,
+                target_kl,
             ),
             seed,
             cfg,

@@ -53,6 +53,10 @@ class PPOConfig:
     gamma: float = 0.995
     gae_lambda: float = 0.95
     clip: float = 0.2  # PPO ratio clip
+    # Early stop of an update (Stable-Baselines3's target_kl): the update ends, before that
+    # minibatch's Adam step, at the first minibatch whose approx. KL from the rollout's policy
+    # exceeds 1.5 x target_kl. None (the reference's, and the default): every epoch runs.
+    target_kl: float | None = None
     ent_coef: float = 0.0
     vf_coef: float = 0.5
     max_grad_norm: float = 0.5
@@ -94,6 +98,8 @@ class PPOConfig:
             raise ValueError(f"lr must be a positive number, got {self.lr}")
         if not 0 < self.gamma <= 1 or not 0 <= self.gae_lambda <= 1 or not self.clip > 0:
             raise ValueError("gamma must be in (0, 1], gae_lambda in [0, 1] and clip > 0")
+        if self.target_kl is not None and not (self.target_kl > 0 and math.isfinite(self.target_kl)):
+            raise ValueError(f"target_kl must be a positive number or None, got {self.target_kl}")
         if self.lr_horizon_steps is not None and self.lr_horizon_steps < 1:
             raise ValueError(f"lr_horizon_steps must be positive or None, got {self.lr_horizon_steps}")
         if self.adv_norm not in ("batch", "minibatch"):
@@ -661,6 +667,8 @@ class PPO:
             self._epochs({k: flat[k] for k in keys}, mb_size, stats)
         torch.set_num_threads(cfg.collect_threads)
         out = dict(zip(STAT_NAMES, torch.stack(stats).mean(0).tolist(), strict=True))
+        if cfg.target_kl is not None:  # how far the update went before the KL stopped it
+            out["adam_steps"] = self._adam_steps
         var_y = flat["returns"].var()
         out["explained_var"] = (
             float(1 - (flat["returns"] - flat["values"]).var() / var_y) if var_y > 0 else float("nan")
@@ -671,6 +679,7 @@ class PPO:
         """The update's Adam steps; each minibatch's STAT_NAMES tensor is appended to stats."""
         cfg = self.cfg
         shuffled = self._shuffle_buffers(flat)
+        self._adam_steps = 0
         for _ in range(cfg.epochs):
             # Shuffle once per epoch (one gather per tensor, into buffers allocated once: a fresh
             # 5 MB tensor per epoch cost its page faults again, ~10% of the update); minibatches
@@ -684,8 +693,16 @@ class PPO:
                 mb = {k: v[start : start + mb_size] for k, v in shuffled.items()}
                 self.flat.grad.zero_()
                 stats.append(self._backward(mb))
+                if self._past_target_kl(stats[-1]):
+                    return
                 self.flat.clip_grad_norm(cfg.max_grad_norm)
                 self.opt.step()
+                self._adam_steps += 1
+
+    def _past_target_kl(self, mb_stats: torch.Tensor) -> bool:
+        """Whether this minibatch's approx. KL (measured before its step) ends the update."""
+        limit = self.cfg.target_kl
+        return limit is not None and float(mb_stats[STAT_NAMES.index("approx_kl")]) > 1.5 * limit
 
     def _backward(self, mb: dict[str, torch.Tensor]) -> torch.Tensor:
         """Gradients of the PPO loss on one minibatch; returns its STAT_NAMES values.

@@ -83,6 +83,8 @@ def _ppo_args(
         args += ["--lr-horizon", "0", "--adv-norm", "minibatch", "--no-value-clip"]
     if settings[f"{prefix}obs_norm_update"] == "rollout":  # "step" is the CLI's (the reference's)
         args += ["--obs-norm-update", "rollout"]
+    if settings[f"{prefix}target_kl"] is not None:
+        args += ["--target-kl", str(settings[f"{prefix}target_kl"])]
     return args
 
 

@@ -110,6 +110,10 @@ class Settings(_Strict):
     # transfer stage and in the pretraining: "step" as the reference's VecNormalize, or "rollout"
     obs_norm_update: Literal["step", "rollout"] | None = None
     pretrain_obs_norm_update: Literal["step", "rollout"] | None = None
+    # PPO's early stop (memo train / transfer --target-kl), in the transfer stage and in the
+    # pretraining: None, every epoch runs (the reference's)
+    target_kl: float | None = Field(None, gt=0, allow_inf_nan=False)
+    pretrain_target_kl: float | None = Field(None, gt=0, allow_inf_nan=False)
     minibatches: int | None = Field(None, gt=0, description="overrides the scale's, transfer stage")
     pretrain_minibatches: int | None = Field(None, gt=0, description="overrides the scale's, pretraining")
     transfer_rollout_steps: int | None = Field(None, gt=0, description="overrides the scale's")
@@ -143,6 +147,8 @@ REFERENCE_SETTINGS = {
     "pretrain_ppo": "reference",
     "obs_norm_update": "step",
     "pretrain_obs_norm_update": "step",
+    "target_kl": None,
+    "pretrain_target_kl": None,
     "minibatches": None,
     "pretrain_minibatches": None,
     "transfer_rollout_steps": None,
@@ -344,6 +350,7 @@ TRANSFER_ONLY_SETTINGS = (
     "task_transfer",
     "ppo",
     "obs_norm_update",
+    "target_kl",
     "minibatches",
     "transfer_rollout_steps",
 )

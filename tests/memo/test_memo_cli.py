@@ -66,6 +66,17 @@ def test_train_imitate_transfer_eval_resume(runs):
     assert len(after) == len(lines) + 2 and after[: len(lines)] == lines
 
 
+def test_transfer_with_a_target_kl_logs_its_adam_steps(runs):
+    """A limit no minibatch's KL stays under: each update takes its first minibatch's step only."""
+    out = runs / "t-kl"
+    to = ["--to", "robots/centipede-6.yaml", "--steps", 256, "--out", out]
+    r = run("transfer", "--from", runs / "memo", *to, *TINY, "--epochs", 2, "--target-kl", 1e-9)
+    assert r.exit_code == 0, r.output
+    header, *rows = (out / "metrics.csv").read_text().splitlines()
+    steps = header.split(",").index("adam_steps")
+    assert len(rows) == 2 and all(row.split(",")[steps] == "1" for row in rows)
+
+
 def test_pretrain(tmp_path):
     r = run(
         "pretrain",
@@ -116,6 +127,7 @@ def test_bad_inputs_fail_cleanly_and_touch_nothing(runs, tmp_path):
             "a new robot needs modules",
         ),
         (["eval", tmp_path / "nothing"], "not a memo run"),
+        (["train", R, "--target-kl", "0", "--out", tmp_path / "z", *TINY], "target_kl must be a positive"),
     ]
     for args, message in cases:
         r = run(*args)

@@ -300,3 +300,31 @@ def test_a_run_configured_before_per_step_statistics_resumes_per_rollout():
     del old["obs_norm_update"]  # a config.yaml written before the setting existed
     assert PPOConfig.from_dict(old).obs_norm_update == "rollout"
     assert PPOConfig().obs_norm_update == "step"  # the reference's, for new runs
+
+
+def test_target_kl_ends_the_update_at_the_first_minibatch_past_it():
+    """The first minibatch's ratio is exactly 1 (KL 0), so it always steps; with a limit no KL
+    stays under, the second ends the update before its own step: one Adam step in all."""
+    stopped, full = _trainer(5, target_kl=1e-12), _trainer(5)
+    before = stopped.flat.data.clone()
+    out = stopped.iterate()
+    assert out["adam_steps"] == 1 and "adam_steps" not in full.iterate()
+    assert float(stopped.opt.state[stopped.flat.data]["step"]) == 1
+    assert not torch.equal(before, stopped.flat.data)
+    assert float(full.opt.state[full.flat.data]["step"]) == 2 * 4
+
+
+def test_a_target_kl_no_minibatch_reaches_leaves_the_update_as_it_was():
+    loose, plain = _trainer(6, kind="modular", target_kl=1e9), _trainer(6, kind="modular")
+    a, b = loose.iterate(), plain.iterate()
+    assert a["adam_steps"] == 2 * 4  # epochs x minibatches
+    timings = ("steps_per_s", "collect_s", "update_s")
+    assert {k: a[k] for k in b if k not in timings} == {k: v for k, v in b.items() if k not in timings}
+    for p, q in zip(loose.policy.parameters(), plain.policy.parameters(), strict=True):
+        assert torch.equal(p, q)
+
+
+@pytest.mark.parametrize("bad", [0.0, -0.01, float("nan"), float("inf")])
+def test_target_kl_must_be_a_positive_number(bad):
+    with pytest.raises(ValueError, match="target_kl"):
+        PPOConfig(target_kl=bad)

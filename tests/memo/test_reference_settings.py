@@ -399,3 +399,32 @@ def test_memo_train_refuses_unreadable_layers(tmp_path):
     r = CliRunner().invoke(app, args)
     assert r.exit_code != 0 and "--hidden must be 'reference' or comma-separated widths" in r.output
     assert not (tmp_path / "r").exists()
+
+
+def test_target_kl_reaches_the_transfer_stage_alone_and_shares_the_pretraining(tmp_path):
+    """`settings: {target_kl: X}` gives every transfer-stage job (the transfers and RL (MLP) on
+    the new robot) `--target-kl X` and no pretraining job, so the spec reuses centipede-6-to-12's
+    pretraining; no shipped spec sets it (every run made so far ran every epoch)."""
+    from memo.experiments.plan import plan
+    from memo.experiments.spec import load_experiment
+
+    text = (ROOT / "experiments/centipede-6-to-12-pooled.yaml").read_text()
+    for was, now in [
+        ("name: centipede-6-to-12-pooled", "name: centipede-6-to-12-kl"),
+        ("settings: {transfer_normalizer: pooled}", "settings: {target_kl: 0.05}"),
+        ("methods: [memo]", "methods: [memo, rl-mlp, nervenet]"),
+        ("../robots/", f"{ROOT}/robots/"),
+        ("pretraining_from: centipede", f"pretraining_from: {ROOT}/experiments/centipede"),
+    ]:
+        assert was in text
+        text = text.replace(was, now)
+    path, runs = tmp_path / "centipede-6-to-12-kl.yaml", tmp_path / "runs"
+    path.write_text(text)
+    jobs = plan(load_experiment(path), "cpu", runs / "centipede-6-to-12-kl" / "cpu")
+    stage = [j for j in jobs if j.robot]
+    assert len(stage) == 9 and all(j.arg("--target-kl") == "0.05" for j in stage)
+    home = str(runs / "centipede-6-to-12" / "cpu")
+    assert all(j.home == home and "--target-kl" not in j.args for j in jobs if not j.robot)
+    for spec_path in sorted((ROOT / "experiments").glob("*.yaml")):
+        spec = load_experiment(spec_path)
+        assert not any("--target-kl" in j.args for j in plan(spec, "cpu", tmp_path / spec.name / "cpu"))
