@@ -24,11 +24,14 @@ stages:
   # MetaMorph level with MeMo on centipede-4, NerveNet above it on the damaged centipede-12,
   # MeMo's fresh normaliser, there and on 6 -> 12 (30 CPU minutes each), NerveNet's source one
   # (1.5 core-hours)? on the terrains, where the graph baselines fine-tune from their trained
-  # statistics, MeMo's and RL (Modular)'s fresh ones (2 core-hours, added 2026-12-24)?
-  - title: "diagnostics: the claw on the reference's reward shape; MeMo taught by RL (Modular) on the terrains; MeMo's normaliser on centipede 6 -> 4, 12 and the damaged 12; NerveNet's on the damaged 12; MeMo's and RL (Modular)'s on the terrains"
+  # statistics, MeMo's and RL (Modular)'s fresh ones (2 core-hours, added 2026-12-24)? on the
+  # headline pair, every method's transfer with PPO's steps limited (about 1.3 core-hours, added
+  # 2026-12-25: the update's early stop makes it cheaper than the main spec's)?
+  - title: "diagnostics: the claw on the reference's reward shape; MeMo taught by RL (Modular) on the terrains; MeMo's normaliser on centipede 6 -> 4, 12 and the damaged 12; NerveNet's on the damaged 12; MeMo's and RL (Modular)'s on the terrains; PPO's step limit on 6 -> 12"
     specs: [../claw-4-to-5-gated.yaml, ../centipede-6-task-transfer-modular-teacher.yaml, ../centipede-6-to-4-pooled.yaml,
             ../centipede-6-to-12-broken-pooled.yaml, ../centipede-6-to-12-pooled.yaml,
-            ../centipede-6-to-12-broken-graph-fresh.yaml, ../centipede-6-task-transfer-source-stats.yaml]
+            ../centipede-6-to-12-broken-graph-fresh.yaml, ../centipede-6-task-transfer-source-stats.yaml,
+            ../centipede-6-to-12-target-kl.yaml]
     order: method
   # the further pairs and terrains the issue asks for first, then 6 -> 12 (the headline pair), 24 last (the costliest)
   - title: "the graph baselines on the centipede (one centipede-6 pretraining; centipede-4 first, 24 last)"
@@ -70,4 +73,4 @@ overview: [../centipede-6-to-12.yaml, ../worm-6-to-10.yaml, ../hybrid-6-to-10.ya
            ../centipede-6-task-transfer-modular-teacher.yaml, ../claw-4-to-5-gated.yaml,
            ../centipede-6-to-4-pooled.yaml, ../centipede-6-to-12-broken-pooled.yaml,
            ../centipede-6-to-12-pooled.yaml, ../centipede-6-to-12-broken-graph-fresh.yaml,
-           ../centipede-6-task-transfer-source-stats.yaml]
+           ../centipede-6-task-transfer-source-stats.yaml, ../centipede-6-to-12-target-kl.yaml]

@@ -404,7 +404,7 @@ def test_memo_train_refuses_unreadable_layers(tmp_path):
 def test_target_kl_reaches_the_transfer_stage_alone_and_shares_the_pretraining(tmp_path):
     """`settings: {target_kl: X}` gives every transfer-stage job (the transfers and RL (MLP) on
     the new robot) `--target-kl X` and no pretraining job, so the spec reuses centipede-6-to-12's
-    pretraining; no shipped spec sets it (every run made so far ran every epoch)."""
+    pretraining; of the shipped specs only the diagnostic centipede-6-to-12-target-kl sets it."""
     from memo.experiments.plan import plan
     from memo.experiments.spec import load_experiment
 
@@ -427,4 +427,5 @@ def test_target_kl_reaches_the_transfer_stage_alone_and_shares_the_pretraining(t
     assert all(j.home == home and "--target-kl" not in j.args for j in jobs if not j.robot)
     for spec_path in sorted((ROOT / "experiments").glob("*.yaml")):
         spec = load_experiment(spec_path)
-        assert not any("--target-kl" in j.args for j in plan(spec, "cpu", tmp_path / spec.name / "cpu"))
+        limits = {j.arg("--target-kl") for j in plan(spec, "cpu", tmp_path / spec.name / "cpu") if j.robot}
+        assert limits == ({"1.0"} if spec.name == "centipede-6-to-12-target-kl" else {None}), spec.name
