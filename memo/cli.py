@@ -173,7 +173,7 @@ def train(
     value_clip: bool = VALUE_CLIP,
     adv_norm: str = ADV_NORM,
     obs_norm_update: str = OBS_NORM_UPDATE,
-    target_kl: float = TARGET_KL,
+    target_kl: float | None = TARGET_KL,
     hidden: str = typer.Option(
         "64,64",
         help="mlp: the actor's and critic's widths, or 'reference' (obs -> D -> L x D -> actions, "
@@ -466,7 +466,7 @@ def transfer(
     value_clip: bool = VALUE_CLIP,
     adv_norm: str = ADV_NORM,
     obs_norm_update: str = OBS_NORM_UPDATE,
-    target_kl: float = TARGET_KL,
+    target_kl: float | None = TARGET_KL,
     fine_tune: bool = typer.Option(False, "--fine-tune", help="train the loaded modules too"),
     load_master: bool = typer.Option(
         False,
