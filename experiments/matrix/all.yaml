@@ -9,7 +9,7 @@
 # comparison, two cheap diagnostics, then the graph baselines (NerveNet, MetaMorph: half of the
 # matrix; one centipede-6 and one claw-4 pretraining serve every spec of the robot, 6 -> 12 and
 # 4 -> 5 included, cheapest transfers first, centipede-24 last), then the four pairs complete
-# (worm and hybrid from their experts, the ablations), the diagnostics, the worm's and hybrid's
+# (worm and hybrid from their experts, the ablations), the swimmer and the diagnostics, the worm's and hybrid's
 # graph baselines, the rest.
 # `benchmarks/matrix_cost.py` says what is left. Spec paths are relative to this file.
 stages:
@@ -43,15 +43,16 @@ stages:
     specs: [../claw-4-to-3.yaml, ../claw-4-cube-to-sphere.yaml, ../claw-4-to-5.yaml]
     order: spec
     methods: [nervenet, metamorph]
-  - title: "the four pairs and the swimmer: MeMo, its ablations, RL (MLP), RL (Modular) and its noise ablation"
-    specs: [../centipede-6-to-12.yaml, ../worm-6-to-10.yaml, ../hybrid-6-to-10.yaml, ../claw-4-to-5.yaml,
-            ../swimmer-6-to-12.yaml]
+  - title: "the four pairs: MeMo, its ablations, RL (MLP), RL (Modular) and its noise ablation"
+    specs: [../centipede-6-to-12.yaml, ../worm-6-to-10.yaml, ../hybrid-6-to-10.yaml, ../claw-4-to-5.yaml]
     order: method
     methods: [memo, rl-mlp, rl-modular, memo-no-noise, memo-l1, memo-jacobian, rl-modular-noise]
-  - title: "the diagnostic and reference-layout specs"
-    specs: [../claw-4-to-5-log-std-0.yaml, ../claw-4-to-3-log-std-0.yaml, ../claw-4-cube-to-sphere-log-std-0.yaml,
-            ../claw-4-to-5-pooled.yaml, ../ref-hybrid-6-to-10.yaml, ../ref-worm-6-to-10.yaml,
-            ../centipede-6-task-transfer-new-master.yaml]
+  # the swimmer (an imported robot, not one of the paper's pairs) after the four pairs (moved
+  # here from stage 5 on 2026-12-25: the issue's ablations first)
+  - title: "the swimmer, the diagnostic and reference-layout specs"
+    specs: [../swimmer-6-to-12.yaml, ../claw-4-to-5-log-std-0.yaml, ../claw-4-to-3-log-std-0.yaml,
+            ../claw-4-cube-to-sphere-log-std-0.yaml, ../claw-4-to-5-pooled.yaml, ../ref-hybrid-6-to-10.yaml,
+            ../ref-worm-6-to-10.yaml, ../centipede-6-task-transfer-new-master.yaml]
     order: method
   # the paper's graph baselines on its other two pairs, last (25 core-hours: each robot its own
   # graph pretraining, and the hybrid's 8 x 1024 transfer rollouts make MetaMorph's update 51 CPU s)
