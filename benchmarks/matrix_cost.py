@@ -34,7 +34,6 @@ and the core-hours they have left.
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import sys
 import tempfile
@@ -50,31 +49,9 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from memo.experiments import load_experiment  # noqa: E402
 from memo.experiments.matrix import load_matrix  # noqa: E402
-from memo.experiments.plan import IMITATION_ABLATION, Job, job_dir, plan  # noqa: E402
+from memo.experiments.plan import Job, job_dir, plan  # noqa: E402
 from memo.experiments.runner import DONE_MARKER, plan_stages, queue_stages  # noqa: E402
-from memo.experiments.spec import FINE_TUNED_EXPERT, PPO_PRETRAINED  # noqa: E402
-from memo.experiments.status import share_left  # noqa: E402
-
-
-def policy_kind(job: Job) -> str:
-    """The policy a PPO job trains: train's --policy; a transfer's source method's kind."""
-    if job.args[0] == "train":
-        return job.arg("--policy")
-    if job.method in IMITATION_ABLATION:
-        return "modular"
-    if job.method == FINE_TUNED_EXPERT:
-        return "mlp"
-    return PPO_PRETRAINED.get(job.method, ("modular",))[0]
-
-
-def ppo_class(job: Job) -> tuple:
-    robot = job.args[1] if job.args[0] == "train" else job.arg("--to")
-    return (policy_kind(job), robot, job.arg("--task"), int(job.arg("--num-envs")),
-            int(job.arg("--num-steps")), int(job.arg("--minibatches")))  # fmt: skip
-
-
-def updates(job: Job) -> int:
-    return math.ceil(int(job.arg("--steps")) / (int(job.arg("--num-envs")) * int(job.arg("--num-steps"))))
+from memo.experiments.status import policy_kind, ppo_class, ppo_updates, share_left  # noqa: E402
 
 
 def finished(root: Path, job: Job) -> bool:
@@ -249,7 +226,7 @@ def calibration(jobs: list[tuple[Job, Path]], cache: dict[str, float]) -> dict[s
         cpu = finished_cpu(root, job)
         if job.args[0] == "imitate" or cpu is None or _key(ppo_class(job)) not in cache:
             continue
-        ratio = cpu / (updates(job) * cache[_key(ppo_class(job))])
+        ratio = cpu / (ppo_updates(job) * cache[_key(ppo_class(job))])
         for name in (policy_kind(job), "all"):
             ratios.setdefault(name, []).append(ratio)
     return {k: (float(np.median(v)), len(v)) for k, v in ratios.items()}
@@ -263,7 +240,7 @@ def _estimate(job: Job, root: Path, imitation_done: dict, all_imitations: list, 
     if job.args[0] == "imitate":
         return float(np.median(imitation_done.get(_imitation_home(job, root)) or all_imitations or [60.0]))
     factor = factors.get(policy_kind(job), factors.get("all", (1.0, 0)))[0]
-    return updates(job) * per_update[ppo_class(job)] * factor
+    return ppo_updates(job) * per_update[ppo_class(job)] * factor
 
 
 def _key(cls: tuple) -> str:

@@ -135,7 +135,9 @@ def matrix(
         False, "--dry-run", help="print each stage's jobs to run, in order; run nothing"
     ),
     status: bool = typer.Option(
-        False, "--status", help="print how far each stage is (jobs done, running, begun); run nothing"
+        False,
+        "--status",
+        help="print how far each stage is (jobs done, running, begun) and its CPU time left; run nothing",
     ),
 ):
     """Every stage of a matrix file in one Ray session, a stage's jobs before the next stage's

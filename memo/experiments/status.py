@@ -4,7 +4,8 @@ lock: memo.experiments.runner's job_running), interrupted (a checkpoint to resum
 started, read from the run directories (memo.experiments.runner's job_status), and how far each
 running or interrupted job got. A job shared with another experiment (pretraining_from) is
 listed under each spec that plans it, where it lives. `memo experiment matrix FILE --status`
-says the same per stage of a matrix file (matrix_status_lines).
+says the same per stage of a matrix file (matrix_status_lines), with each stage's estimate and
+the whole matrix's.
 
 It also estimates the CPU time left: each unfinished job costs what the finished jobs of the same
 method and stage (its pretraining, or its transfer to the same target) took, by their done
@@ -15,24 +16,56 @@ is counted as such (benchmarks/matrix_cost.py measures those)."""
 from __future__ import annotations
 
 import json
+import math
 import statistics
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from memo.experiments.plan import Job, job_dir, plan
+from memo.experiments.plan import IMITATION_ABLATION, Job, job_dir, plan
 from memo.experiments.runner import DONE_MARKER, job_running, job_status
-from memo.experiments.spec import ExperimentSpec
+from memo.experiments.spec import FINE_TUNED_EXPERT, PPO_PRETRAINED, ExperimentSpec
 
 STATES = ("done", "running", "interrupted", "new")
+
+
+@dataclass
+class Estimate:
+    """The estimated CPU time left of a set of unfinished jobs."""
+
+    cpu_s: float = 0.0
+    estimated: int = 0  # jobs with finished ones of their stage to go by
+    unknown: int = 0  # jobs without
+
+    def add(self, cpu_s: float | None, share: float) -> None:
+        """One job more: `share` of its planned steps left, `cpu_s` its whole cost (or None)."""
+        if cpu_s is None:
+            self.unknown += 1
+        else:
+            self.cpu_s += share * cpu_s
+            self.estimated += 1
+
+    def __add__(self, other: Estimate) -> Estimate:
+        return Estimate(
+            self.cpu_s + other.cpu_s, self.estimated + other.estimated, self.unknown + other.unknown
+        )
+
+    def text(self) -> str:
+        """'~1.2 core-h left for 5 jobs, 3 without an estimate'."""
+
+        def jobs(n: int) -> str:
+            return f"{n} job{'s' * (n != 1)}"
+
+        parts = [f"~{self.cpu_s / 3600:.1f} core-h left for {jobs(self.estimated)}"] if self.estimated else []
+        if self.unknown:
+            parts.append(f"{jobs(self.unknown) if not self.estimated else self.unknown} without an estimate")
+        return ", ".join(parts)
 
 
 @dataclass
 class MethodStatus:
     counts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(STATES, 0))
     progress: list[str] = field(default_factory=list)  # begun jobs: "<name> at <done> of <total> <unit>"
-    left_cpu_s: float = 0.0  # estimated CPU seconds of its unfinished jobs that have an estimate
-    estimated: int = 0  # unfinished jobs with a finished job of their method and stage to go by
-    no_estimate: int = 0  # unfinished jobs without
+    left: Estimate = field(default_factory=Estimate)  # of its unfinished jobs
 
 
 def job_steps(root: Path, job: Job) -> tuple[int, int | None, str]:
@@ -72,6 +105,83 @@ def _stage(job: Job) -> tuple[str, str]:
     return job.method or "expert", parts[0] if parts[0] == "pretrain" else "/".join(parts[:2])
 
 
+def _cost_key(root: Path, job: Job) -> tuple[Path, str, str]:
+    """Jobs that cost alike across a matrix: the same stage of one experiment's runs (a shared
+    pretraining job keyed where it lives, under the experiment that owns it)."""
+    return (Path(job.home or root), *_stage(job))
+
+
+def policy_kind(job: Job) -> str:
+    """The policy a PPO job trains: train's --policy; a transfer's source method's kind."""
+    if job.args[0] == "train":
+        return job.arg("--policy") or "mlp"
+    if job.method in IMITATION_ABLATION:
+        return "modular"
+    if job.method == FINE_TUNED_EXPERT:
+        return "mlp"
+    return PPO_PRETRAINED.get(job.method, ("modular",))[0]
+
+
+def ppo_class(job: Job) -> tuple | None:
+    """(policy kind, robot, task, envs, rollout steps, minibatches) of a PPO job: jobs whose
+    updates cost alike, whichever method runs them; None for an imitation."""
+    if job.args[0] not in ("train", "transfer"):
+        return None
+    robot = job.args[1] if job.args[0] == "train" else job.arg("--to")
+    shape = tuple(job.arg(flag) for flag in ("--num-envs", "--num-steps", "--minibatches"))
+    return (policy_kind(job), robot, job.arg("--task"), *(int(n) if n else None for n in shape))
+
+
+def ppo_updates(job: Job) -> int:
+    """The PPO updates a job's planned steps take."""
+    envs, steps = int(job.arg("--num-envs")), int(job.arg("--num-steps"))
+    return math.ceil(int(job.arg("--steps")) / (envs * steps))
+
+
+def _unit_cost(root: Path, job: Job) -> tuple[tuple, int] | None:
+    """(class, units) for CostModel's second guess: a PPO job's ppo_class and updates; an
+    imitation's experiment (any method: the ablations' imitations cost about MeMo's) and DAgger
+    iterations; None for a job that names no length."""
+    cls = ppo_class(job)
+    if cls is not None:
+        return (cls, ppo_updates(job)) if None not in cls and job.arg("--steps") else None
+    iterations = job.arg("--iterations")
+    return (("imitate", Path(job.home or root)), int(iterations)) if iterations else None
+
+
+class CostModel:
+    """What unfinished jobs will cost, from the finished ones (their done markers' CPU seconds;
+    a job finished in one go): a job costs the median of the finished jobs of its experiment,
+    method and stage; without any, a PPO job's updates x the median CPU seconds per update of
+    the finished jobs of its ppo_class (the same policy, robot, task and rollout, whichever
+    method ran them: a frozen-module transfer costs a little less than training the same
+    policy), an imitation's iterations x those of the finished imitations of its experiment;
+    else no estimate."""
+
+    def __init__(self) -> None:
+        self.by_stage: dict[tuple, list[float]] = {}
+        self.per_unit: dict[tuple, list[float]] = {}
+
+    def learn(self, root: Path, job: Job) -> None:
+        """Take a job into account if it finished in one go."""
+        cpu = _finished_cpu_s(root, job)
+        if cpu is None:
+            return
+        self.by_stage.setdefault(_cost_key(root, job), []).append(cpu)
+        unit = _unit_cost(root, job)
+        if unit is not None:
+            self.per_unit.setdefault(unit[0], []).append(cpu / unit[1])
+
+    def cpu_s(self, root: Path, job: Job) -> float | None:
+        """The estimated CPU seconds of the whole job, None without anything to go by."""
+        same_stage = self.by_stage.get(_cost_key(root, job))
+        if same_stage:
+            return statistics.median(same_stage)
+        unit = _unit_cost(root, job)
+        per_unit = self.per_unit.get(unit[0]) if unit else None
+        return unit[1] * statistics.median(per_unit) if per_unit else None
+
+
 def _finished_cpu_s(root: Path, job: Job) -> float | None:
     """The CPU seconds of a job finished in one go (its done marker), else None."""
     try:
@@ -94,16 +204,14 @@ def experiment_status(spec: ExperimentSpec, scale: str, root: Path) -> dict[str,
     """method ("expert" for the experts) -> its jobs' states and estimated CPU time left, in the
     spec's order."""
     out: dict[str, MethodStatus] = {}
-    costs: dict[tuple[str, str], list[float]] = {}
+    costs = CostModel()
     left: list[tuple[Job, float]] = []  # unfinished jobs, the share of each still to run
     for job in plan(spec, scale, root):
         state = job_state(root, job)
         entry = out.setdefault(job.method or "expert", MethodStatus())
         entry.counts[state] += 1
         if state == "done":
-            cpu = _finished_cpu_s(root, job)
-            if cpu is not None:
-                costs.setdefault(_stage(job), []).append(cpu)
+            costs.learn(root, job)
             continue
         share = 1.0
         if state in ("running", "interrupted"):
@@ -114,45 +222,26 @@ def experiment_status(spec: ExperimentSpec, scale: str, root: Path) -> dict[str,
             share = _share_left(done, total)
         left.append((job, share))
     for job, share in left:
-        entry, samples = out[job.method or "expert"], costs.get(_stage(job))
-        if samples:
-            entry.left_cpu_s += share * statistics.median(samples)
-            entry.estimated += 1
-        else:
-            entry.no_estimate += 1
+        out[job.method or "expert"].left.add(costs.cpu_s(root, job), share)
     order = ["expert", *spec.methods]
     return dict(sorted(out.items(), key=lambda kv: order.index(kv[0]) if kv[0] in order else len(order)))
-
-
-def _left(cpu_s: float, estimated: int, unknown: int) -> str:
-    """'~1.2 core-h left for 5 jobs, 3 without an estimate'."""
-
-    def jobs(n: int) -> str:
-        return f"{n} job{'s' * (n != 1)}"
-
-    parts = [f"~{cpu_s / 3600:.1f} core-h left for {jobs(estimated)}"] if estimated else []
-    if unknown:
-        parts.append(f"{jobs(unknown) if not estimated else unknown} without an estimate")
-    return ", ".join(parts)
 
 
 def status_lines(spec: ExperimentSpec, scale: str, root: Path) -> list[str]:
     by = experiment_status(spec, scale, root)
     total = {s: sum(m.counts[s] for m in by.values()) for s in STATES}
-    cpu_s = sum(m.left_cpu_s for m in by.values())
-    estimated, unknown = sum(m.estimated for m in by.values()), sum(m.no_estimate for m in by.values())
+    left = sum((m.left for m in by.values()), Estimate())
     lines = [
         f"{spec.name} ({scale}, {root}): {total['done']} done, {total['running']} running, "
         f"{total['interrupted']} interrupted, {total['new']} not started"
-        + ("" if total["done"] == sum(total.values()) else f"; {_left(cpu_s, estimated, unknown)}"),
+        + ("" if total["done"] == sum(total.values()) else f"; {left.text()}"),
     ]
     for method, m in by.items():
         c = m.counts
         unfinished = c["running"] + c["interrupted"] + c["new"]
         lines.append(
             f"  {method:<18} {c['done']:>3} done {c['running']:>3} running {c['interrupted']:>3} interrupted "
-            f"{c['new']:>3} not started"
-            + (f"   {_left(m.left_cpu_s, m.estimated, m.no_estimate)}" if unfinished else "")
+            f"{c['new']:>3} not started" + (f"   {m.left.text()}" if unfinished else "")
         )
         lines += [f"    {p}" for p in m.progress]
     return lines
@@ -161,26 +250,43 @@ def status_lines(spec: ExperimentSpec, scale: str, root: Path) -> list[str]:
 def matrix_status_lines(titles: list[str], planned: list, runs: Path) -> list[str]:
     """`memo experiment matrix FILE --status`: per stage (its title and, from
     runner.plan_stages, the jobs it selects), how many are done, running, interrupted and not
-    started, and how far each begun one is; a job several stages select counts under the first,
-    as the matrix runs it."""
+    started, the CPU time its unfinished jobs have left (estimated as experiment_status does,
+    from the finished jobs of the same experiment, method and stage, whichever matrix stage ran
+    them), and how far each begun one is; then the whole matrix's. A job several stages select
+    counts under the first, as the matrix runs it."""
+    jobs_of = [[(root, job) for _spec, root, jobs in specs for job in jobs] for specs in planned]
+    costs = CostModel()
+    for root, job in dict((job_dir(r, j), (r, j)) for stage in jobs_of for r, j in stage).values():
+        costs.learn(root, job)
     seen: set[Path] = set()
-    lines = []
-    for i, (title, specs) in enumerate(zip(titles, planned, strict=True), 1):
-        counts, begun = dict.fromkeys(STATES, 0), []
-        for _spec, root, jobs in specs:
-            for job in jobs:
-                where = job_dir(root, job)
-                if where in seen:
-                    continue
-                seen.add(where)
-                state = job_state(root, job)
-                counts[state] += 1
-                if state in ("running", "interrupted"):
-                    name = str(where.relative_to(runs)) if where.is_relative_to(runs) else job.name
-                    begun.append(_progress(name, *job_steps(root, job)) + " (running)" * (state == "running"))
+    lines, whole = [], Estimate()
+    for i, (title, stage) in enumerate(zip(titles, jobs_of, strict=True), 1):
+        counts, begun, left = dict.fromkeys(STATES, 0), [], Estimate()
+        for root, job in stage:
+            where = job_dir(root, job)
+            if where in seen:
+                continue
+            seen.add(where)
+            state = job_state(root, job)
+            counts[state] += 1
+            if state == "done":
+                continue
+            share = 1.0
+            if state in ("running", "interrupted"):
+                name = str(where.relative_to(runs)) if where.is_relative_to(runs) else job.name
+                steps = job_steps(root, job)
+                begun.append(_progress(name, *steps) + " (running)" * (state == "running"))
+                share = _share_left(*steps[:2])
+            for estimate in (left, whole):
+                estimate.add(costs.cpu_s(root, job), share)
+        unfinished = counts["running"] + counts["interrupted"] + counts["new"]
         lines.append(
             f"stage {i}/{len(titles)}: {title}: {counts['done']} done, {counts['running']} running, "
             f"{counts['interrupted']} interrupted, {counts['new']} not started"
+            + (f"; {left.text()}" if unfinished else "")
         )
         lines += [f"  {b}" for b in begun]
+    if whole.estimated or whole.unknown:
+        measure = " (benchmarks/matrix_cost.py measures those)" if whole.unknown else ""
+        lines.append(f"the whole matrix: {whole.text()}{measure}")
     return lines

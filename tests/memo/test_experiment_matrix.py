@@ -2,6 +2,7 @@
 stages queue their jobs in priority order, bad files are named, and a dry run runs nothing.
 The Ray run of a matrix is in test_experiment_ray.py."""
 
+import json
 import re
 from pathlib import Path
 
@@ -180,18 +181,55 @@ def test_status_tells_how_far_each_stage_is_and_runs_nothing(tmp_path):
         )
     assert result.exit_code == 0, result.output
     lines = result.output.splitlines()
-    first = re.fullmatch(r"stage 1/2: first: 1 done, 0 running, 1 interrupted, (\d+) not started", lines[0])
-    assert first, lines[0]
+    first = re.fullmatch(
+        r"stage 1/2: first: 1 done, 0 running, 1 interrupted, (\d+) not started; \d+ jobs without an estimate",
+        lines[0],
+    )
+    assert first, lines[0]  # the expert's marker records no CPU time: nothing to estimate from
     assert lines[1].startswith("  centipede-6-to-4/smoke/transfer/centipede-4/memo/seed0 at 1,024 of ")
     rest = lines.index(next(line for line in lines if line.startswith("stage 2/2: rest")))
     assert re.match(r"stage 2/2: rest: 0 done, 1 running, 0 interrupted, \d+ not started", lines[rest])
     assert lines[rest + 1].endswith(" steps (running)") and "/rl-mlp/seed0 at 1,024" in lines[rest + 1]
     # the expert done is the first stage's (its memo needs it): not counted again in the second
     assert all("expert" not in line for line in lines[rest:])
+    assert re.fullmatch(r"the whole matrix: \d+ jobs without an estimate \(benchmarks/matrix_cost.py measures those\)",
+                        lines[-1])  # fmt: skip
     assert sorted(p.name for p in runs.iterdir()) == [
         "centipede-6-to-12",
         "centipede-6-to-4",
     ]  # nothing written
+
+
+def test_status_estimates_each_stage_from_the_jobs_any_stage_finished(tmp_path):
+    """A stage's unfinished jobs cost what the finished jobs of their experiment, method and
+    stage took (here seed 0's MeMo pipeline prices the other seeds'); the whole matrix's line
+    adds every stage's."""
+    from memo.experiments.runner import DONE_MARKER
+    from memo.experiments.status import matrix_status_lines
+
+    spec = EXPERIMENTS / "centipede-6-to-4.yaml"
+    path = _write(
+        tmp_path,
+        f"stages:\n  - {{title: first, specs: [{spec}], methods: [memo]}}\n  - {{title: rest, specs: [{spec}]}}\n",
+    )
+    runs = (tmp_path / "runs").absolute()
+    grid = load_matrix(path)
+    planned = plan_stages(grid.stages, "smoke", runs)
+    first_jobs = [(root, job) for _, root, jobs in planned[0] for job in jobs]
+    finished = [(root, job) for root, job in first_jobs if "seed0" in job.name.split("/")]
+    assert len(finished) == 3 and len(first_jobs) > 3
+    for root, job in finished:  # seed 0's whole MeMo pipeline: expert, imitation, transfer
+        where = Path(job.home or root) / job.name
+        where.mkdir(parents=True)
+        cpu_s = 3600.0 if job.name.startswith("transfer/") else 360.0
+        (where / DONE_MARKER).write_text(json.dumps({"ok": True, "resumed": False, "cpu_s": cpu_s}))
+    lines = matrix_status_lines([s.title for s in grid.stages], planned, runs)
+    unfinished = [j for r, j in first_jobs if (r, j) not in finished]
+    hours = sum(1.0 if j.name.startswith("transfer/") else 0.1 for j in unfinished)
+    assert lines[0].endswith(f"; ~{hours:.1f} core-h left for {len(unfinished)} jobs"), lines[0]
+    whole = re.fullmatch(r"the whole matrix: ~([\d.]+) core-h left for (\d+) jobs, (\d+) without an estimate.*",
+                         lines[-1])  # fmt: skip
+    assert whole and float(whole[1]) >= hours and int(whole[2]) >= len(unfinished), lines[-1]
 
 
 @pytest.mark.parametrize("relative", [False, True], ids=["absolute-runs", "relative-runs"])

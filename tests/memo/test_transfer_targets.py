@@ -662,12 +662,38 @@ def test_status_estimates_the_cpu_time_left_from_finished_jobs_of_the_same_stage
     by = experiment_status(spec, "smoke", root)
     # memo: seed 2's imitation (30 s, from seed 0's: seed 1 resumed), seed 1's transfer (2/3 of
     # 3600 s: 1024 of 3000 steps done), seed 2's transfer (3600 s)
-    memo = by["memo"]
-    assert memo.estimated == 3 and memo.no_estimate == 0
-    assert memo.left_cpu_s == pytest.approx(30.0 + 3600.0 * (1 - 1024 / 3000) + 3600.0)
-    assert by["rl-mlp"].estimated == 0 and by["rl-mlp"].no_estimate == 3  # nothing to go by
+    memo = by["memo"].left
+    assert memo.estimated == 3 and memo.unknown == 0
+    assert memo.cpu_s == pytest.approx(30.0 + 3600.0 * (1 - 1024 / 3000) + 3600.0)
+    assert by["rl-mlp"].left.estimated == 0 and by["rl-mlp"].left.unknown == 3  # nothing to go by
     head = status_lines(spec, "smoke", root)[0]
     assert "~1.7 core-h left for 3 jobs, 3 without an estimate" in head
+
+
+def test_status_estimates_a_job_without_finished_peers_from_jobs_of_its_class(tmp_path):
+    """An ablation's first imitation costs what the experiment's other imitations cost per DAgger
+    iteration; a transfer, what finished transfers of the same policy, robot, task and rollout
+    cost per PPO update, whichever method ran them."""
+    from memo.experiments.status import CostModel, experiment_status
+
+    body = f"transfer_robots: [{ROBOTS / 'centipede-8.yaml'}]\n"
+    spec = load_experiment(_spec(tmp_path, body, methods="memo, memo-no-noise, rl-modular"))
+    root = tmp_path / "runs"
+    jobs = {j.name: j for j in plan(spec, "smoke", root)}
+    for name, cpu_s in [("pretrain/seed0/memo", 40.0), ("transfer/centipede-8/memo/seed0", 600.0)]:
+        (root / name).mkdir(parents=True)
+        (root / name / DONE_MARKER).write_text(json.dumps({"ok": True, "resumed": False, "cpu_s": cpu_s}))
+    costs = CostModel()
+    for job in jobs.values():
+        costs.learn(root, job)
+    imitation, transfer = jobs["pretrain/seed0/memo-no-noise"], jobs["transfer/centipede-8/rl-modular/seed0"]
+    assert costs.cpu_s(root, imitation) == pytest.approx(40.0)  # 2 iterations at 20 s
+    assert costs.cpu_s(root, transfer) == pytest.approx(600.0)  # 2 updates at 300 s: 3000 steps of 8 x 256
+    assert costs.cpu_s(root, jobs["pretrain/seed0/rl-modular"]) is None  # centipede-6: no PPO job finished
+    by = experiment_status(spec, "smoke", root)
+    assert (by["memo-no-noise"].left.estimated, by["memo-no-noise"].left.unknown) == (2, 0)
+    assert by["memo-no-noise"].left.cpu_s == pytest.approx(40.0 + 600.0)
+    assert (by["rl-modular"].left.estimated, by["rl-modular"].left.unknown) == (1, 1)
 
 
 def test_fields_the_loader_sets_are_refused_in_the_file(tmp_path):
