@@ -4,8 +4,9 @@
 # finals) and, where it publishes one, its `memo experiment robustness` (ROBUSTNESS.md; each run's
 # evaluation is cached beside it, so only runs finished since are evaluated); then the overview
 # across the main pairs. Everything is written to a temporary folder first and copied into place
-# only when the spec's commands all succeeded, so a failure leaves the published files as they
-# were; files the commands do not write (a figure made by hand) are kept.
+# only when every command succeeded, so a failure leaves the published files as they were (and
+# no command runs on a tree the script has already changed: the reports' commits stay clean);
+# files the commands do not write (a figure made by hand) are kept.
 #   [MEMO_RUNS=DIR] experiments/publish_reports.sh [--no-overview] [NAME ...]
 # The reports print their command as run from the project's root, with the default --out.
 set -euo pipefail
@@ -30,7 +31,7 @@ fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
-publish() {  # publish NAME: its report (and robustness) into $published/NAME
+make_report() {  # make_report NAME: its report (and robustness) in $tmp/NAME
   local name=$1 spec=experiments/$1.yaml root=$runs/$1/cpu out=$tmp/$1
   if [[ ! -f $spec ]]; then
     echo "publish_reports: $spec not found (a folder of $published names a spec of experiments/)" >&2
@@ -42,12 +43,10 @@ publish() {  # publish NAME: its report (and robustness) into $published/NAME
     "$memo" experiment robustness "$spec" --scale cpu --root "$root" --out "$out"
   fi
   sed -i "s| --out $out||" "$out"/*.md
-  mkdir -p "$published/$name"
-  cp -f "$out"/* "$published/$name/"
 }
 
 for name in "${names[@]}"; do
-  publish "$name"
+  make_report "$name"
 done
 
 if [[ $overview == 1 ]]; then
@@ -56,6 +55,11 @@ if [[ $overview == 1 ]]; then
   for name in "${overview_specs[@]}"; do specs+=("experiments/$name.yaml"); done
   "$memo" experiment report "${specs[@]}" --scale cpu --runs "$runs" --out "$tmp/overview"
   sed -i "s| --out $tmp/overview| --out $published/overview|" "$tmp/overview"/*.md
-  mkdir -p "$published/overview"
-  cp -f "$tmp/overview"/* "$published/overview/"
+  names+=(overview)
 fi
+
+for name in "${names[@]}"; do  # every command succeeded: into place
+  mkdir -p "$published/$name"
+  cp -f "$tmp/$name"/* "$published/$name/"
+done
+echo "published: ${names[*]} (in $published/)"

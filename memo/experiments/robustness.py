@@ -31,6 +31,8 @@ action) on envs seeded by the same evaluation seed, so methods and seeds meet th
 Each result is cached in its run's directory (ROBUSTNESS_CACHE), keyed by the condition, its
 env options, the checkpoint step, the episodes and the evaluation seed: a rerun evaluates only
 what is new (a run that trained further, another --episodes or --seed, a changed condition).
+Each cached result records the commit it was evaluated at, and the table names those commits:
+a result read from the cache is what an earlier commit's code measured.
 """
 
 from __future__ import annotations
@@ -63,6 +65,8 @@ RELATIVE_NOISE_STD = 0.25  # what 0.05 is on the centipede's median entry (std 0
 ACTUATOR_STRENGTH = 0.5  # half the torque: a motor under load or a low battery
 BROKEN_FRACTION = 0.1  # the paper's 7 of 70 joints of its 12-leg centipede
 ROBUSTNESS_CACHE = "robustness.json"
+# the commit of a result cached before commits were kept, or evaluated outside a git checkout
+UNRECORDED = "unrecorded"
 CACHE_FORMAT = 1
 CHECKPOINT = "latest"  # memo.runs.load_run_checkpoint's choice: the policy the run ended with
 MARKDOWN, CSV_NAME = "ROBUSTNESS.md", "robustness.csv"
@@ -172,11 +176,12 @@ def _evaluate(run_dir: Path, episodes: int, seed: int, cond: Condition) -> dict:
 
 
 def evaluate_job(
-    run_dir: Path, conds: list[Condition], episodes: int, seed: int
+    run_dir: Path, conds: list[Condition], episodes: int, seed: int, commit: str | None = None
 ) -> tuple[dict[str, dict], int, int]:
     """{condition name: result} of one finished run, from its cache where there; the cache is
-    rewritten after each new result (an interrupted call keeps what it evaluated). Also returns
-    (how many were evaluated now, the checkpoint's step)."""
+    rewritten after each new result (an interrupted call keeps what it evaluated), a new result
+    recording `commit`, the code that evaluated it. Also returns (how many were evaluated now,
+    the checkpoint's step)."""
     run = RunDir.existing(run_dir)
     step = int(read_checkpoint(run.latest).get("global_step", 0))
     path = run.path / ROBUSTNESS_CACHE
@@ -187,6 +192,8 @@ def evaluate_job(
         if key not in cache:
             result = _evaluate(run.path, episodes, seed, cond)
             cache[key] = {**result, "condition": cond.name, "options": cond.options, "eval_seed": seed}
+            if commit is not None:
+                cache[key]["evaluated_at"] = commit
             atomic_write_text(path, json.dumps({"format": CACHE_FORMAT, "results": cache}, indent=1))
             evaluated += 1
         out[cond.name] = cache[key]
@@ -207,6 +214,7 @@ class Group:
     planned: dict[str, int] = field(default_factory=dict)  # method -> planned seeds
     steps: dict[str, list[int]] = field(default_factory=dict)  # method -> each seed's checkpoint step
     commits: dict[str, int] = field(default_factory=dict)
+    evaluated_at: dict[str, int] = field(default_factory=dict)  # commit -> results it evaluated
 
 
 def _joints(path: Path) -> tuple[str, ...]:
@@ -237,7 +245,7 @@ def run_robustness(
     groups_by = transfer_groups(plan(spec, scale, root), spec.methods)
     joints = {name: _joints(spec.robot_path(spec.target(name).robot)) for name in {r for _, r in groups_by}}
     total = sum(len(jobs) for by in groups_by.values() for jobs in by.values())
-    groups, skipped, i = [], [], 0
+    groups, skipped, i, now = [], [], 0, code_commit()
     for (variant, robot), by in groups_by.items():
         already = spec.target(robot).broken_joints
         conds = conditions(joints[robot], seed, already)
@@ -255,8 +263,11 @@ def run_robustness(
                         progress(JobProgress(job.name, 0, 0, 0.0, skipped=why), i, total)
                     continue
                 start = time.perf_counter()
-                results, evaluated, step = evaluate_job(root / job.name, conds, episodes, seed)
+                results, evaluated, step = evaluate_job(root / job.name, conds, episodes, seed, now)
                 group.results[method][job.seed] = results
+                for result in results.values():
+                    at = result.get("evaluated_at", UNRECORDED)
+                    group.evaluated_at[at] = group.evaluated_at.get(at, 0) + 1
                 group.steps[method].append(step)
                 commit = job_commit(root, job)
                 if commit is not None:
@@ -345,9 +356,12 @@ def markdown(
     seed: int,
 ) -> str:
     commits: dict[str, int] = {}
+    evaluated_at: dict[str, int] = {}
     for g in groups:
         for c, n in g.commits.items():
             commits[c] = commits.get(c, 0) + n
+        for c, n in g.evaluated_at.items():
+            evaluated_at[c] = evaluated_at.get(c, 0) + n
     lines = [
         f"# Robustness: {spec.name} ({scale} scale)",
         "",
@@ -360,10 +374,7 @@ def markdown(
         "",
     ]
     lines += [f"- **{c.name}**: {c.description}." for c in groups[0].conditions]
-    lines += ["", commit_line(commits), ""]
-    evaluated_at = code_commit()
-    if evaluated_at:
-        lines += [f"Evaluated at commit `{evaluated_at}`.", ""]
+    lines += ["", commit_line(commits), "", evaluation_line(evaluated_at), ""]
     if skipped:
         lines += [
             f"**Skipped: {len(skipped)} transfer job(s) not finished** (their rows count fewer seeds; "
@@ -377,6 +388,20 @@ def markdown(
         title = f"{g.variant}: {move}" if g.variant else move
         lines.append(group_markdown(g, title, episodes, seed, commits=len(groups) > 1))
     return "\n".join(lines).rstrip("\n") + "\n"
+
+
+def evaluation_line(evaluated_at: dict[str, int]) -> str:
+    """'Evaluated at commit ...': the commits whose code measured the table's results (a result
+    read from a run's cache keeps the commit it was evaluated at)."""
+    parts = [
+        (f"`{c}`" if c != UNRECORDED else "a commit not recorded") + f" ({n} result{'s' * (n != 1)})"
+        for c, n in sorted(evaluated_at.items(), key=lambda kv: -kv[1])
+    ]
+    if list(evaluated_at) == [UNRECORDED]:
+        return "Evaluation commit not recorded (results cached before it was kept, or evaluated outside git)."
+    if len(parts) == 1:
+        return f"Evaluated at commit {parts[0]}."
+    return f"Evaluated at commits {', '.join(parts)}; a cached result keeps the commit that evaluated it."
 
 
 def write_csv(path: Path, groups: list[Group]) -> None:

@@ -136,6 +136,38 @@ def test_a_second_invocation_evaluates_nothing(experiment, first):
     assert path.read_text() == first[0]  # same numbers, same table
 
 
+def test_the_table_names_the_commit_that_evaluated_each_cached_result(experiment, first, tmp_path):
+    """A result read from the cache is what the code of its own commit measured: the table says
+    which commits, not the commit of the invocation that merely read them."""
+    _, _, spec, root = experiment
+    commit = code_commit()
+    n = 2 * len(CONDITIONS)
+    if commit is None:
+        assert "Evaluation commit not recorded" in first[0]
+    else:
+        assert f"Evaluated at commit `{commit}` ({n} results)." in first[0]
+    cache_path = _transfer_dirs(root)["memo"] / rb.ROBUSTNESS_CACHE
+    kept = cache_path.read_text()
+    data = json.loads(kept)
+    for i, result in enumerate(data["results"].values()):  # as an earlier commit cached them
+        result.pop("evaluated_at", None)
+        if i == 0:
+            result["evaluated_at"] = "0" * 40
+    cache_path.write_text(json.dumps(data))
+    try:
+        path, _ = rb.write_robustness(spec, "smoke", root, "test-command", EPISODES, out=tmp_path)
+        text = path.read_text()
+    finally:
+        cache_path.write_text(kept)
+    line = next(line for line in text.splitlines() if line.startswith("Evaluated at commits "))
+    assert (
+        f"`{'0' * 40}` (1 result)" in line
+        and f"a commit not recorded ({len(CONDITIONS) - 1} results)" in line
+    )
+    if commit is not None:
+        assert f"`{commit}` ({len(CONDITIONS)} results)" in line  # rl-mlp's, evaluated by this code
+
+
 def test_conditions_change_the_return_of_a_trained_policy(experiment, first):
     _, _, _, root = experiment
     by = {(r["method"], r["condition"]): float(r["eval_return"]) for r in _rows(root)}
