@@ -197,10 +197,13 @@ def zero_shot_table(root: Path, jobs_by: dict[str, list[Job]]) -> list[str]:
 
 
 def commit_line(commits: dict[str, int]) -> str:
-    """'runs made at commit(s): ...', flagged when the finished jobs ran different commits."""
+    """'runs made at commit(s): ...' of the finished transfer runs a table is made of, flagged
+    when they ran different commits."""
     if not commits:
         return "Runs made at commit(s): none recorded (no finished job yet)."
-    parts = [f"`{c}` ({n} job{'s' * (n != 1)})" for c, n in sorted(commits.items(), key=lambda kv: -kv[1])]
+    parts = [
+        f"`{c}` ({n} transfer run{'s' * (n != 1)})" for c, n in sorted(commits.items(), key=lambda kv: -kv[1])
+    ]
     if len(commits) == 1:
         return f"Runs made at commit(s): {parts[0]}."
     return f"**Runs made at different commits** (compare with care): {', '.join(parts)}."
@@ -350,7 +353,8 @@ def write_report(spec: ExperimentSpec, scale: str, root: Path, command: str, out
             f"{int(transfer_steps):,} steps per run; seeds {seeds}."
         )
         notes = _notes(by) + success_table(root, jobs_by) + zero_shot_table(root, jobs_by)
-        notes.append(commit_line(group_commits))
+        if len(groups) > 1:  # with one target the head's line says it
+            notes.append(commit_line(group_commits))
         against = report.ratios_by_baseline(curves)
         sections.append(report.markdown_table(title, rows, best, ratio, budget, notes, against))
         name = stem(variant, robot)
@@ -380,12 +384,18 @@ def write_report(spec: ExperimentSpec, scale: str, root: Path, command: str, out
     if summary:
         sections += [
             f"Wall time {summary['wall_s']:.0f} s for the {summary['ran']} jobs run in the last "
-            f"invocation; both cores busy {100 * (summary['core_busy_share'] or 0):.0f}% of it.",
+            f"invocation; its {_cores(summary.get('cpus'))} busy "
+            f"{100 * (summary['core_busy_share'] or 0):.0f}% of it.",
             "",
         ]
     path = out / "REPORT.md"
     path.write_text("\n".join(sections))
     return path
+
+
+def _cores(cpus) -> str:
+    """'2 cores', '1 core': what the run was given (a summary before 2026-12-15 has no count)."""
+    return "cores" if not cpus else f"{cpus} core{'s' * (cpus != 1)}"
 
 
 def _overview(methods, overview, per_robot: bool) -> list[str]:

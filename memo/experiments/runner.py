@@ -31,7 +31,7 @@ from pathlib import Path
 
 from memo.errors import RunError
 from memo.experiments.plan import Job, job_dir, plan, select_methods
-from memo.experiments.spec import ExperimentSpec
+from memo.experiments.spec import ExperimentSpec, check_robots
 from memo.experiments.storage import PULLED, CheckpointPusher, Storage, file_lock, scratch_root
 from memo.runs import RunDir, atomic_write_text, check_resumable, read_checkpoint
 
@@ -213,6 +213,12 @@ def _log_name(job: Job) -> str:
     return f"{job.name.replace('/', '__')}.log"
 
 
+def failure_record(root: Path, job: Job) -> Path:
+    """Beside the job's log: why its last attempt failed (its exit, the log), until it is rerun;
+    `memo experiment status` reads it, so a failed job is not shown as not started."""
+    return Path(job.home or root) / "logs" / _log_name(job).replace(".log", ".failed.json")
+
+
 def _run_command(
     job: Job, args: tuple[str, ...], log: Path, resumed: bool, threads: int, driver, pusher=None
 ) -> JobResult:
@@ -264,9 +270,14 @@ def run_job(job: Job, root: str, threads: int = 1, driver: tuple[str, int] | Non
         if not resumed or not record.is_file():  # the command this run is made with, from its start
             atomic_write_text(record, json.dumps({"args": list(job.args)}))
         log = home / "logs" / _log_name(job)
+        failed = failure_record(Path(root), job)
+        failed.unlink(missing_ok=True)  # this attempt's outcome replaces the last one's
         result = _run_command(job, job.args, log, resumed, threads, driver)
-        if result.ok and _alive(driver):  # an orphan's result is not trusted: the rerun redoes it
-            atomic_write_text(home / job.name / DONE_MARKER, json.dumps(asdict(result), indent=2))
+        if _alive(driver):  # an orphan's result is not trusted: the rerun redoes it
+            if result.ok:
+                atomic_write_text(home / job.name / DONE_MARKER, json.dumps(asdict(result), indent=2))
+            else:
+                atomic_write_text(failed, json.dumps(asdict(result), indent=2))
     return result
 
 
@@ -404,6 +415,7 @@ def run_experiment(
     `methods`: only those methods' jobs and what they need (plan.select_methods)."""
     check_methods([spec], methods)
     jobs = select_methods(plan(spec, scale, root), methods)  # a bad spec fails before a folder is made
+    check_robots([spec])  # so does a robot that does not build
     store = None
     if storage is not None and ("://" in str(storage) or Path(storage).resolve() != root.resolve()):
         store = Storage(storage)
@@ -521,6 +533,7 @@ def run_stages(
         if stage.order not in ORDERS:
             raise RunError(f"--order {stage.order!r}: one of {', '.join(ORDERS)}")
         check_methods(list(stage.specs), stage.methods)
+    check_robots(list({spec.source: spec for stage in stages for spec in stage.specs}.values()))
     planned = plan_stages(stages, scale, runs)
     specs = {root: spec for stage in planned for spec, root, _ in stage}  # the planned roots: the keys below
     with contextlib.ExitStack() as stack:

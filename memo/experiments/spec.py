@@ -425,6 +425,37 @@ def _task_resolved(spec: ExperimentSpec, task: str, path: Path, field: str) -> s
     return str(task_file)
 
 
+def check_robots(specs: list[ExperimentSpec]) -> None:
+    """Build every robot the specs' jobs will build (each train robot and transfer robot, as
+    `memo train` and `memo transfer` load them), before any job runs: a typo in a transfer
+    robot's file would otherwise surface only after the whole pretraining. One RunError naming
+    each spec field whose robot does not build, and why."""
+    from memo.envs import load_robot
+
+    problems, built = [], {}
+    for spec in specs:
+        fields = [("train_robot", spec.train_robot)]
+        fields += [(f"transfer_robots.{i}", _robot_of(entry)) for i, entry in enumerate(spec.transfer_robots)]
+        for field, robot in fields:
+            where = spec.robot_path(robot)
+            if where not in built:
+                try:
+                    load_robot(where)
+                    built[where] = ""
+                except RunError as err:
+                    built[where] = str(err)
+            if built[where]:
+                problems.append(f"{spec.source}: {field}: {robot!r} does not build, so every job on it would fail:\n"
+                                f"  {built[where]}")  # fmt: skip
+    if problems:
+        raise RunError("\n".join(problems))
+
+
+def _robot_of(entry) -> str:
+    """A transfer_robots entry's robot path (a plain path, or a mapping with `robot:`)."""
+    return entry if isinstance(entry, str) else entry.robot
+
+
 def _check_broken_joints(spec: ExperimentSpec, path: Path) -> None:
     """Broken joints must be actuated joints of their robot: checked here, before any job runs
     (each would fail at its start), by building the robot."""

@@ -1,8 +1,9 @@
 """`memo experiment status SPEC... [--runs DIR]`: how far each experiment is, without running
 anything: per spec and method, how many of its jobs are done, running (a process holds the job's
-lock: memo.experiments.runner's job_running), interrupted (a checkpoint to resume from) or not
-started, read from the run directories (memo.experiments.runner's job_status), and how far each
-running or interrupted job got. A job shared with another experiment (pretraining_from) is
+lock: memo.experiments.runner's job_running), interrupted (a checkpoint to resume from), failed
+(its last attempt exited with an error: runner.failure_record) or not started, read from the run
+directories (memo.experiments.runner's job_status), and how far each running, interrupted or
+failed job got. A job shared with another experiment (pretraining_from) is
 listed under each spec that plans it, where it lives. `memo experiment matrix FILE --status`
 says the same per stage of a matrix file (matrix_status_lines), with each stage's estimate and
 the whole matrix's.
@@ -10,8 +11,9 @@ the whole matrix's.
 It also estimates the CPU time left: each unfinished job costs what the finished jobs of the same
 method and stage (its pretraining, or its transfer to the same target) took, by their done
 markers' CPU seconds (a job finished in one go; a resumed one recorded only its last part),
-less the share an interrupted job has done. A job with no such finished job has no estimate and
-is counted as such (benchmarks/matrix_cost.py measures those)."""
+less the share an interrupted job has done; without any, what finished jobs of the same class
+took per PPO update or DAgger iteration (CostModel). A job with nothing to go by has no
+estimate and is counted as such (benchmarks/matrix_cost.py measures those)."""
 
 from __future__ import annotations
 
@@ -22,10 +24,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from memo.experiments.plan import IMITATION_ABLATION, Job, job_dir, plan
-from memo.experiments.runner import DONE_MARKER, job_running, job_status
+from memo.experiments.runner import DONE_MARKER, failure_record, job_running, job_status
 from memo.experiments.spec import FINE_TUNED_EXPERT, PPO_PRETRAINED, ExperimentSpec
 
-STATES = ("done", "running", "interrupted", "new")
+STATES = ("done", "running", "interrupted", "failed", "new")
 
 
 @dataclass
@@ -194,10 +196,42 @@ def _finished_cpu_s(root: Path, job: Job) -> float | None:
 
 def job_state(root: Path, job: Job) -> str:
     """One of STATES: a job killed before its first checkpoint (stillborn) is "new" (it starts
-    over); an unfinished one whose lock a process holds is "running"."""
+    over); an unfinished one whose lock a process holds is "running"; one whose last attempt
+    exited with an error (runner.failure_record) is "failed" until it is rerun (a rerun resumes
+    it from its checkpoint, if it has one)."""
     status = job_status(root, job)
     state = "new" if status == "stillborn" else status
-    return "running" if state != "done" and job_running(root, job) else state
+    if state == "done":
+        return state
+    if job_running(root, job):
+        return "running"
+    return "failed" if failure_record(root, job).is_file() else state
+
+
+def failure(root: Path, job: Job) -> str:
+    """A failed job's error as its record says it ("exit 1; see <log>")."""
+    try:
+        return str(json.loads(failure_record(root, job).read_text()).get("error", "")) or "failed"
+    except (OSError, ValueError):
+        return "failed"
+
+
+def _begun(name: str, root: Path, job: Job, state: str) -> tuple[str, float]:
+    """(the progress line of an unfinished job, "" for one not begun; the share of it left): how
+    far a running, interrupted or failed job got, and a failed one's error."""
+    if state not in ("running", "interrupted", "failed"):
+        return "", 1.0
+    done, total, unit = job_steps(root, job)
+    line = _progress(name, done, total, unit) if state != "failed" or done else name
+    line += {"running": " (running)", "interrupted": "", "failed": f" (failed: {failure(root, job)})"}[state]
+    return line, _share_left(done, total)
+
+
+def counts_text(counts: dict[str, int]) -> str:
+    """'3 done, 1 running, 0 interrupted, 2 not started', with ', N failed' when any failed."""
+    failed = f", {counts['failed']} failed" if counts["failed"] else ""
+    return (f"{counts['done']} done, {counts['running']} running, {counts['interrupted']} interrupted"
+            f"{failed}, {counts['new']} not started")  # fmt: skip
 
 
 def experiment_status(spec: ExperimentSpec, scale: str, root: Path) -> dict[str, MethodStatus]:
@@ -213,13 +247,9 @@ def experiment_status(spec: ExperimentSpec, scale: str, root: Path) -> dict[str,
         if state == "done":
             costs.learn(root, job)
             continue
-        share = 1.0
-        if state in ("running", "interrupted"):
-            done, total, unit = job_steps(root, job)
-            entry.progress.append(
-                _progress(job.name, done, total, unit) + " (running)" * (state == "running")
-            )
-            share = _share_left(done, total)
+        line, share = _begun(job.name, root, job, state)
+        if line:
+            entry.progress.append(line)
         left.append((job, share))
     for job, share in left:
         out[job.method or "expert"].left.add(costs.cpu_s(root, job), share)
@@ -232,16 +262,16 @@ def status_lines(spec: ExperimentSpec, scale: str, root: Path) -> list[str]:
     total = {s: sum(m.counts[s] for m in by.values()) for s in STATES}
     left = sum((m.left for m in by.values()), Estimate())
     lines = [
-        f"{spec.name} ({scale}, {root}): {total['done']} done, {total['running']} running, "
-        f"{total['interrupted']} interrupted, {total['new']} not started"
+        f"{spec.name} ({scale}, {root}): {counts_text(total)}"
         + ("" if total["done"] == sum(total.values()) else f"; {left.text()}"),
     ]
     for method, m in by.items():
         c = m.counts
-        unfinished = c["running"] + c["interrupted"] + c["new"]
+        unfinished = sum(c.values()) - c["done"]
+        failed = f" {c['failed']:>3} failed" if c["failed"] else ""
         lines.append(
-            f"  {method:<18} {c['done']:>3} done {c['running']:>3} running {c['interrupted']:>3} interrupted "
-            f"{c['new']:>3} not started" + (f"   {m.left.text()}" if unfinished else "")
+            f"  {method:<18} {c['done']:>3} done {c['running']:>3} running {c['interrupted']:>3} interrupted"
+            f"{failed} {c['new']:>3} not started" + (f"   {m.left.text()}" if unfinished else "")
         )
         lines += [f"    {p}" for p in m.progress]
     return lines
@@ -271,18 +301,15 @@ def matrix_status_lines(titles: list[str], planned: list, runs: Path) -> list[st
             counts[state] += 1
             if state == "done":
                 continue
-            share = 1.0
-            if state in ("running", "interrupted"):
-                name = str(where.relative_to(runs)) if where.is_relative_to(runs) else job.name
-                steps = job_steps(root, job)
-                begun.append(_progress(name, *steps) + " (running)" * (state == "running"))
-                share = _share_left(*steps[:2])
+            name = str(where.relative_to(runs)) if where.is_relative_to(runs) else job.name
+            line, share = _begun(name, root, job, state)
+            if line:
+                begun.append(line)
             for estimate in (left, whole):
                 estimate.add(costs.cpu_s(root, job), share)
-        unfinished = counts["running"] + counts["interrupted"] + counts["new"]
+        unfinished = sum(counts.values()) - counts["done"]
         lines.append(
-            f"stage {i}/{len(titles)}: {title}: {counts['done']} done, {counts['running']} running, "
-            f"{counts['interrupted']} interrupted, {counts['new']} not started"
+            f"stage {i}/{len(titles)}: {title}: {counts_text(counts)}"
             + (f"; {left.text()}" if unfinished else "")
         )
         lines += [f"  {b}" for b in begun]

@@ -76,8 +76,9 @@ def resolve_with_origins(
             shown,
             "extends",
             f"'{parent}' is outside {path.parent}, the folder of this file; extends may only name "
-            "files in that folder or below it: copy the base design next to this file, or pass "
-            "--allow-outside (allow_outside=True) if you trust it",
+            "files in that folder or below it: copy the base design next to this file (memo's "
+            "commands always refuse it; morphogen's take --allow-outside, and build_file "
+            "allow_outside=True, for a file you trust)",
         )
     if not parent_path.is_file():
         raise SpecError.single(

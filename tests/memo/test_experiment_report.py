@@ -315,7 +315,8 @@ def test_report_marks_incomplete_seeds_and_names_the_commit(tmp_path):
     text = reporting.write_report(spec, "smoke", root, "test").read_text()
     head = text.split("### ")[0]
     assert "Warning: this experiment is incomplete" in head and "memo: 1/3 seeds finished" in head
-    assert "Runs made at commit(s): `abc123` (4 jobs)." in head
+    assert "Runs made at commit(s): `abc123` (4 transfer runs)." in head
+    assert text.count("Runs made at") == 1  # one target: the head's line alone
     assert "| memo | 8.00 +- 0.00 | 2 | 1/3 (incomplete) | 1,500 |" in text
     assert "| rl-mlp | 4.00 +- 0.00 | 3 | 3/3 | 3,000 |" in text
     assert "seeds end at different steps (3,000, 1,500)" in text and "common range up to 1,500" in text
@@ -346,8 +347,8 @@ def test_report_flags_different_commits_and_old_markers(tmp_path):
     _write_run(root, memo, [8.0] * 30, commit="aaa")
     _write_run(root, rl, [4.0] * 30, commit=None)  # a marker written before commits were recorded
     text = reporting.write_report(spec, "smoke", root, "test").read_text()
-    assert "**Runs made at different commits**" in text and "`aaa` (1 job)" in text
-    assert f"`{reporting.UNKNOWN_COMMIT}` (1 job)" in text
+    assert "**Runs made at different commits**" in text and "`aaa` (1 transfer run)" in text
+    assert f"`{reporting.UNKNOWN_COMMIT}` (1 transfer run)" in text
     assert "Warning" not in text  # every planned seed finished
 
 

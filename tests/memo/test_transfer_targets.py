@@ -3,6 +3,7 @@
 across specs."""
 
 import json
+import shutil
 import warnings
 from pathlib import Path
 
@@ -601,14 +602,63 @@ def test_status_counts_done_interrupted_and_new_per_method(tmp_path):
     _tiny_transfer(root / "transfer/centipede-8/memo/seed0", 0)  # a checkpoint, no done marker
     by = experiment_status(spec, "smoke", root)
     assert list(by) == ["expert", "memo", "rl-mlp"]
-    assert by["expert"].counts == {"done": 1, "running": 0, "interrupted": 0, "new": 0}
-    assert by["memo"].counts == {"done": 0, "running": 0, "interrupted": 1, "new": 1}  # transfer begun
+    assert by["expert"].counts == {"done": 1, "running": 0, "interrupted": 0, "failed": 0, "new": 0}
+    assert by["memo"].counts == {
+        "done": 0,
+        "running": 0,
+        "interrupted": 1,
+        "failed": 0,
+        "new": 1,
+    }  # transfer begun
     assert by["memo"].progress == ["transfer/centipede-8/memo/seed0 at 1,024 of 3,000 steps"]
     assert by["rl-mlp"].counts["new"] == 1 and len(jobs) == 4
     assert "1 done, 0 running, 1 interrupted, 2 not started" in status_lines(spec, "smoke", root)[0]
     # what benchmarks/matrix_cost.py counts as left of a begun job and of one not begun
     assert share_left(root, jobs["transfer/centipede-8/memo/seed0"]) == pytest.approx(1 - 1024 / 3000)
     assert share_left(root, jobs["transfer/centipede-8/rl-mlp/seed0"]) == 1.0
+
+
+def test_a_failed_job_is_shown_failed_with_its_error_until_a_rerun_succeeds(tmp_path, monkeypatch):
+    """A job whose command exits with an error is "failed" (not "not started") in the status,
+    with the log to read; its next attempt clears that, and a success leaves only the marker."""
+    from memo.experiments import runner
+    from memo.experiments.status import experiment_status, job_state, status_lines
+
+    spec = load_experiment(_spec(tmp_path, f"transfer_robots: [{ROBOTS / 'centipede-8.yaml'}]\n"))
+    root = tmp_path / "runs"
+    job = {j.name: j for j in plan(spec, "smoke", root)}["transfer/centipede-8/memo/seed0"]
+    result = runner.run_job(job, str(root))  # its source run does not exist: `memo transfer` exits 1
+    assert not result.ok and result.error.startswith("exit 1; see ")
+    assert json.loads(runner.failure_record(root, job).read_text())["error"] == result.error
+    assert job_state(root, job) == "failed" and not (root / job.name / DONE_MARKER).exists()
+    assert experiment_status(spec, "smoke", root)["memo"].progress == [f"{job.name} (failed: {result.error})"]
+    assert "0 done, 0 running, 0 interrupted, 1 failed, 3 not started" in status_lines(spec, "smoke", root)[0]
+
+    def succeed(job, args, log, resumed, threads, driver, pusher=None):
+        assert not runner.failure_record(root, job).exists()  # cleared as the attempt starts
+        (root / job.name).mkdir(parents=True, exist_ok=True)
+        return runner.JobResult(job.name, True, resumed, 1.0, 1.0, str(log), "", "abc", tuple(job.args))
+
+    monkeypatch.setattr(runner, "_run_command", succeed)
+    assert runner.run_job(job, str(root)).ok
+    assert job_state(root, job) == "done" and not runner.failure_record(root, job).exists()
+
+
+def test_a_robot_that_does_not_build_stops_the_run_before_any_job(tmp_path):
+    """A typo in a transfer robot's file is found before the pretraining runs, not after it:
+    the error names the spec's field, the robot file and its bad field, and no folder is made."""
+    from memo.experiments.runner import run_experiment
+
+    shutil.copy(ROBOTS / "centipede-6.yaml", tmp_path / "centipede-6.yaml")
+    (tmp_path / "typo.yaml").write_text("extends: centipede-6.yaml\nname: typo\nsegmnets: 5\n")
+    spec = load_experiment(_spec(tmp_path, "transfer_robots: [typo.yaml]\n"))  # loads: the file exists
+    root = tmp_path / "runs"
+    with pytest.raises(RunError) as err:
+        run_experiment(spec, "smoke", root)
+    message = str(err.value)
+    assert "transfer_robots.0: 'typo.yaml' does not build" in message
+    assert "segmnets: unknown key; did you mean 'segments'?" in message
+    assert not root.exists()
 
 
 def test_status_tells_a_job_being_run_from_an_interrupted_one_by_its_lock(tmp_path):
@@ -628,7 +678,7 @@ def test_status_tells_a_job_being_run_from_an_interrupted_one_by_its_lock(tmp_pa
     with file_lock(job_lock(root, transfer)), file_lock(job_lock(root, expert)):  # as run_job holds it
         by = experiment_status(spec, "smoke", root)
         lines = status_lines(spec, "smoke", root)
-    assert by["memo"].counts == {"done": 0, "running": 1, "interrupted": 1, "new": 0}
+    assert by["memo"].counts == {"done": 0, "running": 1, "interrupted": 1, "failed": 0, "new": 0}
     assert by["memo"].progress == [
         "pretrain/seed0/memo at 1 of 2 iterations",
         "transfer/centipede-8/memo/seed0 at 1,024 of 3,000 steps (running)",
