@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import typer
@@ -54,7 +55,25 @@ def _ppo(
             target_kl=target_kl,
         )
     except ValueError as err:
-        raise RunError(str(err)) from None
+        raise RunError(_as_flags(str(err))) from None
+
+
+# PPOConfig's field names as the command line spells them, for its errors
+PPO_FLAGS = {
+    "total_steps": "--steps",
+    "num_envs": "--num-envs",
+    "num_steps": "--num-steps",
+    "minibatches": "--minibatches",
+    "epochs": "--epochs",
+    "lr_horizon_steps": "--lr-horizon",
+    "target_kl": "--target-kl",
+    "lr": "--lr",
+}
+
+
+def _as_flags(message: str) -> str:
+    """A PPOConfig error in the flags the user typed: 'total_steps (100) ...' -> '--steps (100) ...'."""
+    return re.sub(r"\b(" + "|".join(PPO_FLAGS) + r")\b", lambda m: PPO_FLAGS[m.group(1)], message)
 
 
 def _net(
@@ -499,6 +518,8 @@ def transfer(
     from memo import transfer as lib
 
     try:
+        if not from_run.is_dir():  # before the budget's checks: the first thing to get right
+            raise RunError(f"--from {from_run}: no run directory there (a run of memo imitate or memo train)")
         torch.manual_seed(seed)
         _check_choice("--master-input", master_input, INPUT_CHOICES)
         _check_choice("--critic-input", critic_input, INPUT_CHOICES)

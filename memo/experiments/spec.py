@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import difflib
+import re
+import types
+import typing
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
@@ -299,14 +303,13 @@ def load_experiment(path: str | Path) -> ExperimentSpec:
         raise RunError(str(err)) from None
     if not isinstance(data, dict):
         raise RunError(f"{path}: must be a YAML mapping")
-    reserved = sorted({"source", "pretraining_experiment"} & set(data))
+    reserved = sorted(LOADER_FIELDS & set(data))
     if reserved:
         raise RunError(f"{path}: {', '.join(reserved)}: set by the loader, not a field of the spec file")
     try:
         spec = ExperimentSpec.model_validate({**data, "source": str(path)})
     except ValidationError as err:
-        lines = [f"{path}: {'.'.join(map(str, e['loc']))}: {e['msg']}" for e in err.errors()]
-        raise RunError("\n".join(lines)) from None
+        raise RunError("\n".join(validation_lines(path, err))) from None
     for robot in (spec.train_robot, *(t.robot for t in spec.targets())):
         where = spec.robot_path(robot)
         if not (where.is_file() or (where / "partition.json").is_file()):  # a YAML, or an import folder
@@ -327,6 +330,92 @@ def load_experiment(path: str | Path) -> ExperimentSpec:
     if spec.pretraining_from is not None:
         spec = spec.model_copy(update={"pretraining_experiment": _pretraining_source(spec, path).name})
     return spec
+
+
+LOADER_FIELDS = {"source", "pretraining_experiment"}  # set by load_experiment, refused in a file
+
+
+def validation_lines(path: Path, err: ValidationError) -> list[str]:
+    """One 'file: field: what is wrong' line per error, unknown keys first (a misspelt field is
+    usually why another one is missing), each with a close allowed name, the value given and
+    what a list field wants."""
+    # a mapping where a union also takes a string (transfer_robots: path | {robot: ...}): the
+    # string alternative's complaint says nothing the mapping's own errors do not
+    errors = [
+        e for e in err.errors() if not (e["type"] == "string_type" and isinstance(e.get("input"), dict))
+    ]
+    errors.sort(key=lambda e: e["type"] != "extra_forbidden")
+    return [f"{path}: {'.'.join(_shown_loc(e['loc']))}: {_problem(e)}" for e in errors]
+
+
+def _shown_loc(loc: tuple) -> tuple[str, ...]:
+    """An error's path without pydantic's union-member labels (transfer_robots.0.TransferRobot.x
+    -> transfer_robots.0.x)."""
+    shown: list[str] = []
+    annotation: object = ExperimentSpec
+    for part in map(str, loc):
+        member = [o for o in _options(annotation) if getattr(o, "__name__", None) == part]
+        if member and len(_options(annotation)) > 1:
+            annotation = member[0]
+            continue
+        shown.append(part)
+        annotation = _step(annotation, part)
+    return tuple(shown)
+
+
+def _problem(error: dict) -> str:
+    loc = _shown_loc(error["loc"])
+    if error["type"] == "extra_forbidden":
+        allowed = sorted(set(_fields_at(ExperimentSpec, loc[:-1])) - LOADER_FIELDS)
+        close = difflib.get_close_matches(loc[-1], allowed, n=1)
+        hint = f"did you mean '{close[0]}'? " if close else ""
+        return f"unknown key; {hint}allowed here: {', '.join(allowed)}" if allowed else "unknown key"
+    message = error["msg"].removeprefix("Value error, ")
+    if error["type"] in ("tuple_type", "list_type"):
+        message = "must be a list, e.g. [0, 1, 2], or one item per line starting with '- '"
+    if error["type"] != "missing" and isinstance(error.get("input"), (str, int, float, bool, type(None))):
+        message += f" (got {error['input']!r})"
+    if error["type"] == "literal_error" and isinstance(error.get("input"), str):
+        choices = re.findall(r"'([^']*)'", str(error.get("ctx", {}).get("expected", "")))
+        close = difflib.get_close_matches(error["input"], choices, n=1)
+        message += f"; did you mean '{close[0]}'?" if close else ""
+    return message
+
+
+def _fields_at(model: type[BaseModel], loc: tuple[str, ...]) -> list[str]:
+    """The field names of the spec class a key path leads to (through tuples, dicts and unions:
+    scales.smoke -> Budget's), or [] when it leads to no class."""
+    annotation: object = model
+    for part in loc:
+        annotation = _step(annotation, part)
+        if annotation is None:
+            return []
+    classes = _classes_in(annotation)
+    return list(classes[0].model_fields) if classes else []
+
+
+def _step(annotation: object, part: str) -> object | None:
+    """The annotation one key below `annotation`: a class's field, a dict's value, a tuple's item."""
+    for option in _options(annotation):
+        origin = typing.get_origin(option)
+        if isinstance(option, type) and issubclass(option, BaseModel) and part in option.model_fields:
+            return option.model_fields[part].annotation
+        if origin is dict:
+            return typing.get_args(option)[1]
+        if origin in (tuple, list) and part.isdigit():
+            return typing.get_args(option)[0]
+    return None
+
+
+def _options(annotation: object) -> list:
+    """The alternatives of a union (`str | TransferRobot`), else the annotation itself."""
+    if typing.get_origin(annotation) in (typing.Union, types.UnionType):
+        return list(typing.get_args(annotation))
+    return [annotation]
+
+
+def _classes_in(annotation: object) -> list[type[BaseModel]]:
+    return [o for o in _options(annotation) if isinstance(o, type) and issubclass(o, BaseModel)]
 
 
 # The budget fields that pretraining jobs read: equal in two specs that share their pretraining.

@@ -253,6 +253,46 @@ def test_bad_spec_names_the_file_and_field(tmp_path):
     assert str(bad) in msg and "transfer_robots" in msg and "methods.0" in msg
 
 
+def test_a_misspelt_spec_field_is_named_first_with_the_fix(tmp_path):
+    """A typo'd key comes before the errors it causes, with the field it probably meant; a
+    wrong value says what was given and, for a name, the close one; a scalar where a list goes
+    says so in YAML's terms; a union's member labels stay out of the path."""
+    bad = tmp_path / "typos.yaml"
+    bad.write_text(
+        f"name: x\ntrain_robot: {ROOT / 'robots/centipede-6.yaml'}\ntask: locomotion-frozen\n"
+        "transfer_robot: [a.yaml]\nmethods: [memo, rl_mlp]\nseeds: 0\n"
+        "scales:\n  smoke: {expert_step: 2048, imitation_iterations: -2, transfer_steps: 3000}\n"
+    )
+    with pytest.raises(RunError) as err:
+        load_experiment(bad)
+    lines = str(err.value).splitlines()
+    unknown = [i for i, line in enumerate(lines) if "unknown key" in line]
+    assert unknown == [0, 1], lines  # before "no transfer target", which the typo causes
+    assert any("transfer_robot: unknown key; did you mean 'transfer_robots'?" in line for line in lines[:2])
+    assert any(
+        "scales.smoke.expert_step: unknown key; did you mean 'expert_steps'?" in line for line in lines[:2]
+    )
+    assert all(
+        "source" not in line.split("allowed here:")[-1] for line in lines[:2]
+    )  # the loader's own fields
+    assert f"{bad}: methods.1: " in str(err.value) and "(got 'rl_mlp'); did you mean 'rl-mlp'?" in str(
+        err.value
+    )
+    assert f"{bad}: seeds: must be a list, e.g. [0, 1, 2]" in str(err.value) and "(got 0)" in str(err.value)
+    assert "scales.smoke.imitation_iterations: Input should be greater than 0 (got -2)" in str(err.value)
+    bad.write_text(
+        f"name: x\ntrain_robot: {ROOT / 'robots/centipede-6.yaml'}\ntask: locomotion-frozen\n"
+        "transfer_robots: [{robot: a.yaml, brokn_joints: [j]}]\nmethods: [memo]\nseeds: [0]\n"
+        "scales:\n  smoke: {expert_steps: 2048, imitation_iterations: 2, transfer_steps: 3000}\n"
+    )
+    with pytest.raises(RunError) as err:
+        load_experiment(bad)
+    assert str(err.value) == (
+        f"{bad}: transfer_robots.0.brokn_joints: unknown key; did you mean 'broken_joints'? "
+        "allowed here: broken_joints, name, robot"
+    )
+
+
 def test_unknown_scale_is_an_error():
     spec = load_experiment(EXPERIMENTS / "worm-6-to-10.yaml")
     assert isinstance(spec, ExperimentSpec)

@@ -127,7 +127,7 @@ def test_bad_inputs_fail_cleanly_and_touch_nothing(runs, tmp_path):
             "a new robot needs modules",
         ),
         (["eval", tmp_path / "nothing"], "not a memo run"),
-        (["train", R, "--target-kl", "0", "--out", tmp_path / "z", *TINY], "target_kl must be a positive"),
+        (["train", R, "--target-kl", "0", "--out", tmp_path / "z", *TINY], "--target-kl must be a positive"),
     ]
     for args, message in cases:
         r = run(*args)
@@ -209,7 +209,14 @@ def test_a_command_that_fails_on_its_input_leaves_nothing_behind(runs, tmp_path)
             ],
             "divide",
         ),
-        (["train", R, "--out", out, "--steps", 64, *TINY], "less than one rollout"),
+        (
+            ["train", R, "--out", out, "--steps", 64, *TINY],
+            "--steps (64) is less than one rollout (--num-envs x --num-steps",
+        ),
+        (
+            ["transfer", "--from", tmp_path / "nowhere", "--to", R, "--out", out, "--steps", 10, *TINY],
+            "--from",
+        ),
         (["train", R, "--out", out, *steps, "--seed", -1, *TINY], "--seed"),
         (["train", R, "--task", "swim", "--out", out, *steps, *TINY], "unknown task"),
         (["train", R, "--task", "grasp-cube", "--out", out, *steps, *TINY], "claw"),
