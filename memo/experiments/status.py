@@ -35,7 +35,7 @@ class Estimate:
     """The estimated CPU time left of a set of unfinished jobs."""
 
     cpu_s: float = 0.0
-    estimated: int = 0  # jobs with finished ones of their stage to go by
+    estimated: int = 0  # jobs with finished jobs to go by (CostModel)
     unknown: int = 0  # jobs without
 
     def add(self, cpu_s: float | None, share: float) -> None:
@@ -279,10 +279,9 @@ def status_lines(spec: ExperimentSpec, scale: str, root: Path) -> list[str]:
 
 def matrix_status_lines(titles: list[str], planned: list, runs: Path) -> list[str]:
     """`memo experiment matrix FILE --status`: per stage (its title and, from
-    runner.plan_stages, the jobs it selects), how many are done, running, interrupted and not
-    started, the CPU time its unfinished jobs have left (estimated as experiment_status does,
-    from the finished jobs of the same experiment, method and stage, whichever matrix stage ran
-    them), and how far each begun one is; then the whole matrix's. A job several stages select
+    runner.plan_stages, the jobs it selects), how many are done, running, interrupted, failed and
+    not started, the CPU time its unfinished jobs have left (CostModel, from the finished jobs of
+    whichever matrix stage ran them), and how far each begun one is; then the whole matrix's. A job several stages select
     counts under the first, as the matrix runs it."""
     jobs_of = [[(root, job) for _spec, root, jobs in specs for job in jobs] for specs in planned]
     costs = CostModel()
