@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import math
+import sys
 
+from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeRemainingColumn
 from rich.progress import Progress as _RichProgress
 
@@ -17,10 +19,13 @@ class Progress:
         if self.enabled:
             self._p = _RichProgress(
                 TextColumn("[bold]{task.description}"),
-                BarColumn(),
+                BarColumn(bar_width=24),
                 MofNCompleteColumn(),
                 TextColumn("{task.fields[info]}"),
                 TimeRemainingColumn(),
+                # piped output (a log, a notebook) gets 120 columns, not rich's 80: the steps and
+                # the return stay whole, as in morphogen's tables
+                console=Console(width=None if sys.stdout.isatty() else 120),
             )
             self._p.__enter__()
             self._task = self._p.add_task(self.label, total=self.total, completed=self.done, info="")
