@@ -138,9 +138,16 @@ def diff_cmd(
 
 
 def _brief(value, robot: str) -> str:
+    """A field's value in one line: a mapping as {...}, a list of mappings (a tree's modules) by
+    its entries' names; `morphogen build` writes the whole resolved spec (spec.yaml)."""
     if value is None:
         return f"(not in {robot})"
-    return "{...}" if isinstance(value, dict) else repr(value)
+    if isinstance(value, dict):
+        return "{...}"
+    if isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
+        names = [str(v.get("name", "?")) for v in value]
+        return f"[{len(value)} entr{'y' if len(value) == 1 else 'ies'}: {', '.join(names)}]"
+    return repr(value)
 
 
 def _transfer_note(result, type_name: str) -> str:

@@ -61,6 +61,13 @@ def test_diff_says_which_types_transfer():
     assert "kind: 'centipede' -> 'worm'" in result.stdout
 
 
+def test_diff_names_a_trees_modules_in_one_line():
+    result = runner.invoke(app, ["diff", str(ROBOTS / "centipede-6.yaml"), str(ROBOTS / "quadruped.yaml")])
+    assert result.exit_code == 0, result.output
+    assert "modules: (not in centipede-6) -> [2 entries: front_left_leg, back_left_leg]" in result.stdout
+    assert "'links'" not in result.stdout  # not the whole module spec
+
+
 def test_diff_flags_a_type_whose_slots_differ(tmp_path):
     (tmp_path / "one.yaml").write_text(
         "extends: %s\nname: one\nleg: {links: [{name: a, joints: [{name: hip}]}]}\n"
