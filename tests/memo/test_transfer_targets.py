@@ -603,13 +603,8 @@ def test_status_counts_done_interrupted_and_new_per_method(tmp_path):
     by = experiment_status(spec, "smoke", root)
     assert list(by) == ["expert", "memo", "rl-mlp"]
     assert by["expert"].counts == {"done": 1, "running": 0, "interrupted": 0, "failed": 0, "new": 0}
-    assert by["memo"].counts == {
-        "done": 0,
-        "running": 0,
-        "interrupted": 1,
-        "failed": 0,
-        "new": 1,
-    }  # transfer begun
+    # the transfer begun, the imitation not
+    assert by["memo"].counts == {"done": 0, "running": 0, "interrupted": 1, "failed": 0, "new": 1}
     assert by["memo"].progress == ["transfer/centipede-8/memo/seed0 at 1,024 of 3,000 steps"]
     assert by["rl-mlp"].counts["new"] == 1 and len(jobs) == 4
     assert "1 done, 0 running, 1 interrupted, 2 not started" in status_lines(spec, "smoke", root)[0]
