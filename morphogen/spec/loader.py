@@ -163,7 +163,10 @@ def _message(error: Any, robot_model: type[BaseModel] | None, raw: Loc, loc: Loc
         if kind == "union_tag_not_found":
             return f"missing 'use': the library module this is (one of: {', '.join(uses)})"
         tag = error["ctx"]["tag"]
-        hint = "; an arm is a claw's base: write it as the root" if tag == "arm" and loc[0] != "root" else ""
+        close = difflib.get_close_matches(str(tag), uses, n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        if tag == "arm" and loc[0] != "root":
+            hint = "; an arm is a claw's base: write it as the root"
         if loc[0] == "root" and tag in MODULE_USES:
             hint = "; the root is a walker's segment or a claw's arm, and the rest attach to it"
         return f"use must be one of: {', '.join(uses)} (got {tag!r}){hint}"

@@ -273,6 +273,11 @@ REFUSED = {
         "modules.0.use",
         ["claw's base"],
     ),
+    "misspelt_use": (
+        "  - {name: a, use: legg, attach: torso.left}\n",
+        "modules.0.use",
+        ["(got 'legg')", "did you mean 'leg'?"],
+    ),
 }
 
 
