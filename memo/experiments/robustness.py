@@ -41,6 +41,7 @@ import csv
 import io
 import json
 import time
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -355,13 +356,8 @@ def markdown(
     episodes: int,
     seed: int,
 ) -> str:
-    commits: dict[str, int] = {}
-    evaluated_at: dict[str, int] = {}
-    for g in groups:
-        for c, n in g.commits.items():
-            commits[c] = commits.get(c, 0) + n
-        for c, n in g.evaluated_at.items():
-            evaluated_at[c] = evaluated_at.get(c, 0) + n
+    commits = sum((Counter(g.commits) for g in groups), Counter())
+    evaluated_at = sum((Counter(g.evaluated_at) for g in groups), Counter())
     lines = [
         f"# Robustness: {spec.name} ({scale} scale)",
         "",

@@ -22,6 +22,7 @@ from pydantic import (
 
 from memo.errors import RunError
 from morphogen.errors import SpecError
+from morphogen.spec.loader import unknown_key_message
 from morphogen.spec.safe_yaml import read_yaml
 
 Method = Literal[
@@ -366,10 +367,8 @@ def _shown_loc(loc: tuple) -> tuple[str, ...]:
 def _problem(error: dict) -> str:
     loc = _shown_loc(error["loc"])
     if error["type"] == "extra_forbidden":
-        allowed = sorted(set(_fields_at(ExperimentSpec, loc[:-1])) - LOADER_FIELDS)
-        close = difflib.get_close_matches(loc[-1], allowed, n=1)
-        hint = f"did you mean '{close[0]}'? " if close else ""
-        return f"unknown key; {hint}allowed here: {', '.join(allowed)}" if allowed else "unknown key"
+        allowed = set(_fields_at(ExperimentSpec, loc[:-1])) - LOADER_FIELDS
+        return unknown_key_message(loc[-1], allowed) if allowed else "unknown key"
     message = error["msg"].removeprefix("Value error, ")
     if error["type"] in ("tuple_type", "list_type"):
         message = "must be a list, e.g. [0, 1, 2], or one item per line starting with '- '"

@@ -189,8 +189,14 @@ def _unknown_key_message(robot_model: type[BaseModel] | None, loc: Loc) -> str:
     parent = _model_at(robot_model, loc[:-1])
     if parent is None:
         return "unknown key (check the spelling)"
-    allowed = sorted(parent.model_fields)
-    close = difflib.get_close_matches(loc[-1], allowed, n=1)
+    return unknown_key_message(loc[-1], parent.model_fields)
+
+
+def unknown_key_message(key: str, allowed) -> str:
+    """'unknown key; did you mean ...? allowed here: ...': for any YAML mapping read into a model
+    (robots here, memo's experiment specs)."""
+    allowed = sorted(allowed)
+    close = difflib.get_close_matches(key, allowed, n=1)
     hint = f"did you mean '{close[0]}'? " if close else ""
     return f"unknown key; {hint}allowed here: {', '.join(allowed)}"
 
