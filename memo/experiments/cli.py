@@ -221,13 +221,14 @@ def _report_one(
 ) -> Path:
     from memo.experiments.reporting import write_report
     from memo.experiments.runner import pull_experiment
-    from memo.experiments.storage import Storage
+    from memo.experiments.storage import storage_apart
 
     where = _root(spec, scale, root)
     command = f"memo experiment report {spec_path} --scale {scale}" + (f" --root {root}" if root else "")
-    if storage is not None and ("://" in storage or Path(storage).resolve() != where.resolve()):
+    store = storage_apart(storage, where)
+    if store is not None:
         command += f" --storage {storage}"
-        pull_experiment(spec, scale, where, Storage(storage))
+        pull_experiment(spec, scale, where, store)
     if out is not None:
         command += f" --out {out}"
     return write_report(spec, scale, where, command, out)
@@ -259,15 +260,19 @@ def status(
     scale: str = SCALE,
     root: Path = ROOT,
     runs: Path = RUNS,
+    storage: str = STORAGE,
 ):
-    """How far each experiment is (jobs done, interrupted and how far, not started, per method);
-    runs nothing."""
-    from memo.experiments.status import status_lines
+    """How far each experiment is (jobs done, running, interrupted and how far, failed, not
+    started, per method, and the CPU time left); runs nothing. With --storage, as a cluster
+    run's storage says it (one spec)."""
+    from memo.experiments.status import StoredRuns, status_lines
+    from memo.experiments.storage import storage_apart
 
     try:
-        for spec in _load_specs(spec_paths, root):
+        for spec in _load_specs(spec_paths, root, storage):
             where = _root(spec, scale, root, runs)
-            typer.echo("\n".join(status_lines(spec, scale, where)))
+            store = storage_apart(storage, where)
+            typer.echo("\n".join(status_lines(spec, scale, where, store and StoredRuns(store))))
     except RunError as err:
         _fail(err)
 

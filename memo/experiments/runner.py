@@ -32,7 +32,15 @@ from pathlib import Path
 from memo.errors import RunError
 from memo.experiments.plan import Job, job_dir, plan, select_methods
 from memo.experiments.spec import ExperimentSpec, check_robots
-from memo.experiments.storage import PULLED, CheckpointPusher, Storage, file_lock, scratch_root
+from memo.experiments.storage import (
+    PULLED,
+    CheckpointPusher,
+    Storage,
+    file_lock,
+    log_key,
+    scratch_root,
+    storage_apart,
+)
 from memo.runs import RunDir, atomic_write_text, check_resumable, read_checkpoint
 
 DONE_MARKER = "experiment-job.json"
@@ -312,9 +320,18 @@ def run_stored_job(
     marker = storage.done(job.name)
     if marker is not None:  # finished already (a rerun after its node died once it was done)
         return JobResult(**{**marker["result"], "resumed": False, "wall_s": 0.0, "cpu_s": 0.0})
+    storage.clear_failure(job.name)  # this attempt's outcome replaces the last one's
+    result = _stored_attempt(job, root, storage, where, threads, driver, push_every_s)
+    if not result.ok and _alive(driver):  # `memo experiment status --storage` shows it failed
+        storage.mark_failed(job.name, asdict(result))
+    return result
+
+
+def _stored_attempt(job, root, storage, where, threads, driver, push_every_s) -> JobResult:
+    """run_stored_job's attempt at a job not done: pull, run with pushes, push, mark done."""
     scratch = scratch_root(storage, *where)
     log = scratch / "logs" / _log_name(job)
-    earlier = storage.get_bytes(f"logs/{_log_name(job)}")  # the log of its tries on other nodes
+    earlier = storage.get_bytes(log_key(job.name))  # the log of its tries on other nodes
     if earlier is not None:
         log.parent.mkdir(parents=True, exist_ok=True)
         log.write_bytes(earlier)
@@ -339,9 +356,9 @@ def run_stored_job(
     resumed = status == "interrupted"
     pusher = CheckpointPusher(storage, job.name, here, push_every_s)
     result = _run_command(job, _relocate(job.args, root, scratch), log, resumed, threads, driver, pusher)
-    result = JobResult(**{**asdict(result), "log": f"{storage.uri}/logs/{_log_name(job)}"})
+    result = JobResult(**{**asdict(result), "log": f"{storage.uri}/{log_key(job.name)}"})
     with contextlib.suppress(OSError):
-        storage.put_file(f"logs/{_log_name(job)}", log)
+        storage.put_file(log_key(job.name), log)
     if result.ok and _alive(driver):  # an orphan's result is not trusted: the rerun redoes it
         files = storage.push(job.name, here, pusher.uploaded)  # every blob, then the list...
         storage.mark_done(job.name, files, asdict(result))  # ...then, last, the done marker
@@ -416,9 +433,7 @@ def run_experiment(
     check_methods([spec], methods)
     jobs = select_methods(plan(spec, scale, root), methods)  # a bad spec fails before a folder is made
     check_robots([spec])  # so does a robot that does not build
-    store = None
-    if storage is not None and ("://" in str(storage) or Path(storage).resolve() != root.resolve()):
-        store = Storage(storage)
+    store = storage_apart(storage, root)
     if store is not None and spec.pretraining_from is not None:
         raise RunError(
             f"{spec.source}: pretraining_from reads another experiment's runs from the disk beside this "

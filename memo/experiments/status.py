@@ -6,7 +6,9 @@ directories (memo.experiments.runner's job_status), and how far each running, in
 failed job got. A job shared with another experiment (pretraining_from) is
 listed under each spec that plans it, where it lives. `memo experiment matrix FILE --status`
 says the same per stage of a matrix file (matrix_status_lines), with each stage's estimate and
-the whole matrix's.
+the whole matrix's. `memo experiment status SPEC --storage URI` reads the same facts from a
+cluster run's storage instead (StoredRuns: done markers, heartbeats, failure records and the
+pushed checkpoints' steps; memo.experiments.storage).
 
 It also estimates the CPU time left: each unfinished job costs what the finished jobs of the same
 method and stage (its pretraining, or its transfer to the same target) took, by their done
@@ -26,6 +28,7 @@ from pathlib import Path
 from memo.experiments.plan import IMITATION_ABLATION, Job, job_dir, plan
 from memo.experiments.runner import DONE_MARKER, failure_record, job_running, job_status
 from memo.experiments.spec import FINE_TUNED_EXPERT, PPO_PRETRAINED, ExperimentSpec
+from memo.experiments.storage import LATEST, Storage
 
 STATES = ("done", "running", "interrupted", "failed", "new")
 
@@ -70,18 +73,121 @@ class MethodStatus:
     left: Estimate = field(default_factory=Estimate)  # of its unfinished jobs
 
 
-def job_steps(root: Path, job: Job) -> tuple[int, int | None, str]:
-    """(done, planned or None, unit) of a begun job, from its checkpoint (0 before its first):
-    env steps of a PPO job, DAgger iterations of an imitation."""
-    from memo.runs import RunDir, read_checkpoint
+def _progress_key(job: Job) -> tuple[str, str, str]:
+    """(the checkpoint's counter, the flag of its planned total, their unit) of a job: env steps
+    of a PPO job, DAgger iterations of an imitation."""
+    if job.args[0] == "imitate":
+        return "iteration", "--iterations", "iterations"
+    return "global_step", "--steps", "steps"
 
-    imitation = job.args[0] == "imitate"
-    key, flag, unit = (
-        ("iteration", "--iterations", "iterations") if imitation else ("global_step", "--steps", "steps")
-    )
-    run = RunDir(job_dir(root, job))
-    done = int(read_checkpoint(run.latest).get(key, 0)) if run.has_checkpoint() else 0
+
+class LocalRuns:
+    """What the status reads of a job, from its run directory under `root` (what run_job
+    leaves: the done marker, the lock a running job holds, the failure record, the checkpoint)."""
+
+    def __init__(self, root: Path):
+        self.root = root
+
+    def where(self) -> str:
+        return str(self.root)
+
+    def state(self, job: Job) -> str:
+        """One of STATES: a job killed before its first checkpoint (stillborn) is "new" (it
+        starts over); an unfinished one whose lock a process holds is "running"; one whose last
+        attempt exited with an error (runner.failure_record) is "failed" until it is rerun (a
+        rerun resumes it from its checkpoint, if it has one)."""
+        status = job_status(self.root, job)
+        state = "new" if status == "stillborn" else status
+        if state == "done":
+            return state
+        if job_running(self.root, job):
+            return "running"
+        return "failed" if failure_record(self.root, job).is_file() else state
+
+    def checkpoint_count(self, job: Job) -> int | None:
+        """The steps (iterations) its checkpoint has done: 0 before its first."""
+        from memo.runs import RunDir, read_checkpoint
+
+        run = RunDir(job_dir(self.root, job))
+        return int(read_checkpoint(run.latest).get(_progress_key(job)[0], 0)) if run.has_checkpoint() else 0
+
+    def failure(self, job: Job) -> str:
+        """A failed job's error as its record says it ("exit 1; see <log>")."""
+        try:
+            return str(json.loads(failure_record(self.root, job).read_text()).get("error", "")) or "failed"
+        except (OSError, ValueError):
+            return "failed"
+
+    def finished_cpu_s(self, job: Job) -> float | None:
+        """The CPU seconds of a job finished in one go (its done marker), else None."""
+        try:
+            marker = json.loads((job_dir(self.root, job) / DONE_MARKER).read_text())
+        except (OSError, ValueError):
+            return None
+        return _one_go_cpu_s(marker)
+
+
+class StoredRuns:
+    """The same facts from a cluster run's storage (run_stored_job's objects): the done marker;
+    "running" while a fresh heartbeat says the job's process runs (a dead node's goes stale in
+    a few push intervals: Storage.running); the failure record; the pushed checkpoint's step
+    (recorded in each snapshot). A job's objects are read once per status."""
+
+    def __init__(self, storage: Storage):
+        self.storage = storage
+        self._snapshots: dict[str, dict | None] = {}
+
+    def where(self) -> str:
+        return self.storage.uri
+
+    def _snapshot(self, job: Job) -> dict | None:
+        if job.name not in self._snapshots:
+            self._snapshots[job.name] = self.storage.checkpoint(job.name)
+        return self._snapshots[job.name]
+
+    def state(self, job: Job) -> str:
+        if self.storage.done(job.name) is not None:
+            return "done"
+        if self.storage.running(job.name) is not None:
+            return "running"
+        if self.storage.failure(job.name) is not None:
+            return "failed"
+        snapshot = self._snapshot(job)
+        return "interrupted" if snapshot and LATEST in snapshot["files"] else "new"
+
+    def checkpoint_count(self, job: Job) -> int | None:
+        """Its last pushed checkpoint's steps (0 before the first push; None for a snapshot
+        pushed by a memo that did not record them)."""
+        snapshot = self._snapshot(job)
+        if not snapshot or LATEST not in snapshot["files"]:
+            return 0
+        count = snapshot.get("progress", {}).get(_progress_key(job)[0])
+        return None if count is None else int(count)
+
+    def failure(self, job: Job) -> str:
+        record = self.storage.failure(job.name) or {}
+        return str(record.get("error", "")) or "failed"
+
+    def finished_cpu_s(self, job: Job) -> float | None:
+        marker = self.storage.done(job.name)
+        return None if marker is None else _one_go_cpu_s(marker.get("result", {}))
+
+
+def _one_go_cpu_s(marker: dict) -> float | None:
+    """A done marker's CPU seconds if the job finished in one go (a resumed one recorded only
+    its last part), else None."""
+    ok = marker.get("ok") and not marker.get("resumed") and marker.get("cpu_s", 0) > 0
+    return float(marker["cpu_s"]) if ok else None
+
+
+def job_steps(
+    root: Path, job: Job, runs: LocalRuns | StoredRuns | None = None
+) -> tuple[int | None, int | None, str]:
+    """(done, planned or None, unit) of a begun job, from its checkpoint (0 before its first;
+    None where storage holds a checkpoint without its step)."""
+    _key, flag, unit = _progress_key(job)
     total = job.arg(flag)
+    done = (runs or LocalRuns(root)).checkpoint_count(job)
     return done, None if total is None else int(total), unit
 
 
@@ -92,12 +198,14 @@ def share_left(root: Path, job: Job) -> float:
     return _share_left(done, total)
 
 
-def _share_left(done: int, total: int | None) -> float:
-    return 1.0 - min(done / total, 1.0) if total else 1.0
+def _share_left(done: int | None, total: int | None) -> float:
+    return 1.0 - min(done / total, 1.0) if total and done is not None else 1.0
 
 
-def _progress(name: str, done: int, total: int | None, unit: str) -> str:
+def _progress(name: str, done: int | None, total: int | None, unit: str) -> str:
     """'<name> at <done> of <total> <unit>' for a begun job."""
+    if done is None:
+        return f"{name} at a pushed checkpoint (its {unit} not recorded)"
     return f"{name} at {done:,}" + (f" of {total:,} {unit}" if total else f" {unit}")
 
 
@@ -164,9 +272,9 @@ class CostModel:
         self.by_stage: dict[tuple, list[float]] = {}
         self.per_unit: dict[tuple, list[float]] = {}
 
-    def learn(self, root: Path, job: Job) -> None:
+    def learn(self, root: Path, job: Job, runs: LocalRuns | StoredRuns | None = None) -> None:
         """Take a job into account if it finished in one go."""
-        cpu = _finished_cpu_s(root, job)
+        cpu = (runs or LocalRuns(root)).finished_cpu_s(job)
         if cpu is None:
             return
         self.by_stage.setdefault(_cost_key(root, job), []).append(cpu)
@@ -184,46 +292,19 @@ class CostModel:
         return unit[1] * statistics.median(per_unit) if per_unit else None
 
 
-def _finished_cpu_s(root: Path, job: Job) -> float | None:
-    """The CPU seconds of a job finished in one go (its done marker), else None."""
-    try:
-        marker = json.loads((job_dir(root, job) / DONE_MARKER).read_text())
-    except (OSError, ValueError):
-        return None
-    ok = marker.get("ok") and not marker.get("resumed") and marker.get("cpu_s", 0) > 0
-    return float(marker["cpu_s"]) if ok else None
-
-
 def job_state(root: Path, job: Job) -> str:
-    """One of STATES: a job killed before its first checkpoint (stillborn) is "new" (it starts
-    over); an unfinished one whose lock a process holds is "running"; one whose last attempt
-    exited with an error (runner.failure_record) is "failed" until it is rerun (a rerun resumes
-    it from its checkpoint, if it has one)."""
-    status = job_status(root, job)
-    state = "new" if status == "stillborn" else status
-    if state == "done":
-        return state
-    if job_running(root, job):
-        return "running"
-    return "failed" if failure_record(root, job).is_file() else state
+    """One of STATES, from the job's run directory under `root` (LocalRuns.state)."""
+    return LocalRuns(root).state(job)
 
 
-def failure(root: Path, job: Job) -> str:
-    """A failed job's error as its record says it ("exit 1; see <log>")."""
-    try:
-        return str(json.loads(failure_record(root, job).read_text()).get("error", "")) or "failed"
-    except (OSError, ValueError):
-        return "failed"
-
-
-def _begun(name: str, root: Path, job: Job, state: str) -> tuple[str, float]:
+def _begun(name: str, root: Path, job: Job, state: str, runs: LocalRuns | StoredRuns) -> tuple[str, float]:
     """(the progress line of an unfinished job, "" for one not begun; the share of it left): how
     far a running, interrupted or failed job got, and a failed one's error."""
     if state not in ("running", "interrupted", "failed"):
         return "", 1.0
-    done, total, unit = job_steps(root, job)
+    done, total, unit = job_steps(root, job, runs)
     line = _progress(name, done, total, unit) if state != "failed" or done else name
-    line += {"running": " (running)", "interrupted": "", "failed": f" (failed: {failure(root, job)})"}[state]
+    line += {"running": " (running)", "interrupted": "", "failed": f" (failed: {runs.failure(job)})"}[state]
     return line, _share_left(done, total)
 
 
@@ -234,20 +315,23 @@ def counts_text(counts: dict[str, int]) -> str:
             f"{failed}, {counts['new']} not started")  # fmt: skip
 
 
-def experiment_status(spec: ExperimentSpec, scale: str, root: Path) -> dict[str, MethodStatus]:
+def experiment_status(
+    spec: ExperimentSpec, scale: str, root: Path, runs: LocalRuns | StoredRuns | None = None
+) -> dict[str, MethodStatus]:
     """method ("expert" for the experts) -> its jobs' states and estimated CPU time left, in the
-    spec's order."""
+    spec's order. `runs`: where the facts are read (default: the run directories under `root`)."""
+    runs = runs or LocalRuns(root)
     out: dict[str, MethodStatus] = {}
     costs = CostModel()
     left: list[tuple[Job, float]] = []  # unfinished jobs, the share of each still to run
     for job in plan(spec, scale, root):
-        state = job_state(root, job)
+        state = runs.state(job)
         entry = out.setdefault(job.method or "expert", MethodStatus())
         entry.counts[state] += 1
         if state == "done":
-            costs.learn(root, job)
+            costs.learn(root, job, runs)
             continue
-        line, share = _begun(job.name, root, job, state)
+        line, share = _begun(job.name, root, job, state, runs)
         if line:
             entry.progress.append(line)
         left.append((job, share))
@@ -257,12 +341,15 @@ def experiment_status(spec: ExperimentSpec, scale: str, root: Path) -> dict[str,
     return dict(sorted(out.items(), key=lambda kv: order.index(kv[0]) if kv[0] in order else len(order)))
 
 
-def status_lines(spec: ExperimentSpec, scale: str, root: Path) -> list[str]:
-    by = experiment_status(spec, scale, root)
+def status_lines(
+    spec: ExperimentSpec, scale: str, root: Path, runs: LocalRuns | StoredRuns | None = None
+) -> list[str]:
+    runs = runs or LocalRuns(root)
+    by = experiment_status(spec, scale, root, runs)
     total = {s: sum(m.counts[s] for m in by.values()) for s in STATES}
     left = sum((m.left for m in by.values()), Estimate())
     lines = [
-        f"{spec.name} ({scale}, {root}): {counts_text(total)}"
+        f"{spec.name} ({scale}, {runs.where()}): {counts_text(total)}"
         + ("" if total["done"] == sum(total.values()) else f"; {left.text()}"),
     ]
     for method, m in by.items():
@@ -301,7 +388,7 @@ def matrix_status_lines(titles: list[str], planned: list, runs: Path) -> list[st
             if state == "done":
                 continue
             name = str(where.relative_to(runs)) if where.is_relative_to(runs) else job.name
-            line, share = _begun(name, root, job, state)
+            line, share = _begun(name, root, job, state, LocalRuns(root))
             if line:
                 begun.append(line)
             for estimate in (left, whole):

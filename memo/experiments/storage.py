@@ -7,7 +7,8 @@ or any fsspec URL (`s3://bucket/prefix` through s3fs, `gs://`, ...). Its layout:
     runs/<job>/blobs/<sha256>         file contents, named by their hash (written whole, then renamed)
     runs/<job>/checkpoint.json        the last pushed snapshot: {"files": {relpath: {sha256, size}}}
     runs/<job>/experiment-job.json    the done marker: the job's result and its final file list
-    logs/<job>.log, experiment-summary.json
+    runs/<job>/running.json           while it runs: its node, process and last beat (HEARTBEAT)
+    logs/<job>.log, logs/<job>.failed.json (its last attempt's error), experiment-summary.json
 
 The protocol, so that nobody ever takes a half-pushed run for a whole one:
 
@@ -27,9 +28,11 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import hashlib
+import io
 import json
 import os
 import shutil
+import socket
 import tempfile
 import threading
 import time
@@ -39,7 +42,9 @@ from memo.errors import RunError
 from memo.runs.files import atomic_write_bytes
 
 CHECKPOINT = "checkpoint.json"
+HEARTBEAT = "running.json"  # renewed every push interval while the job's process runs
 DONE = "experiment-job.json"  # == runner.DONE_MARKER: the same name in a pulled run directory
+LATEST = "checkpoints/latest.pt"  # a run's resumable checkpoint, relative to its run directory
 PULLED = ".memo-pulled.json"  # in a pulled copy: the file list it was pulled from
 SKIP_SUFFIXES = (".tmp",)  # atomic writers' temp files (memo.runs.files.atomic_write_bytes)
 
@@ -50,6 +55,20 @@ def _sha256(data: bytes) -> str:
 
 def _digest(files: dict) -> str:
     return _sha256(json.dumps(files, sort_keys=True).encode())
+
+
+def checkpoint_progress(data: bytes) -> dict[str, int]:
+    """How far a run's latest.pt (its bytes) is: {"global_step": n} (PPO) and/or {"iteration": n}
+    (DAgger); {} for bytes that are not a memo checkpoint."""
+    import torch
+
+    try:
+        ckpt = torch.load(io.BytesIO(data), map_location="cpu", weights_only=False)
+    except Exception:  # torch raises many types for bytes that are no checkpoint
+        return {}
+    if not isinstance(ckpt, dict):
+        return {}
+    return {key: int(ckpt[key]) for key in ("global_step", "iteration") if isinstance(ckpt.get(key), int)}
 
 
 class Storage:
@@ -136,14 +155,17 @@ class Storage:
         """Upload the blobs of `run_dir`'s files that are not up yet, then its file list as job
         `name`'s snapshot. `uploaded`: hashes known to be up (updated). Returns the file list."""
         uploaded = set() if uploaded is None else uploaded
-        files = {}
+        files, progress = {}, {}
         for rel, data in _read_files(run_dir):
             sha = _sha256(data)
             if sha not in uploaded:
                 self.put_bytes(f"runs/{name}/blobs/{sha}", data)
                 uploaded.add(sha)
             files[rel] = {"sha256": sha, "size": len(data)}
-        self.put_json(f"runs/{name}/{CHECKPOINT}", {"files": files, "time": time.time()})
+            if rel == LATEST:  # how far the snapshot is, for `memo experiment status --storage`
+                progress = checkpoint_progress(data)
+        snapshot = {"files": files, "time": time.time(), "progress": progress}
+        self.put_json(f"runs/{name}/{CHECKPOINT}", snapshot)
         return files
 
     def mark_done(self, name: str, files: dict, result: dict) -> None:
@@ -163,6 +185,34 @@ class Storage:
             if path.rsplit("/", 1)[-1] not in wanted:
                 with contextlib.suppress(FileNotFoundError):
                     self.fs.rm_file(path)
+
+    def beat(self, name: str, every_s: float) -> None:
+        """Job `name` is running here: its node, process and the time, renewed every `every_s`."""
+        beat = {"host": socket.gethostname(), "pid": os.getpid(), "time": time.time(), "every_s": every_s}
+        self.put_json(f"runs/{name}/{HEARTBEAT}", beat)
+
+    def running(self, name: str, now: float | None = None) -> dict | None:
+        """Job `name`'s heartbeat if it is fresh (renewed within three of its intervals and a
+        minute of clock difference between nodes), else None: its process ended or its node died."""
+        beat = self.get_json(f"runs/{name}/{HEARTBEAT}")
+        if not beat or "time" not in beat:
+            return None
+        age = (time.time() if now is None else now) - float(beat["time"])
+        return beat if age <= 3 * float(beat.get("every_s", 30.0)) + 60.0 else None
+
+    def stop_beating(self, name: str) -> None:
+        self.delete(f"runs/{name}/{HEARTBEAT}")
+
+    def mark_failed(self, name: str, result: dict) -> None:
+        """Job `name`'s last attempt failed: its result (the error), until an attempt clears it."""
+        self.put_json(failure_key(name), result)
+
+    def failure(self, name: str) -> dict | None:
+        """The result of job `name`'s last attempt if it failed, else None."""
+        return self.get_json(failure_key(name))
+
+    def clear_failure(self, name: str) -> None:
+        self.delete(failure_key(name))
 
     def forget(self, name: str) -> None:
         """Remove everything of job `name` (a run to start over)."""
@@ -210,13 +260,22 @@ class Storage:
         self.put_bytes(key, Path(local).read_bytes())
 
 
+def log_key(name: str) -> str:
+    """Job `name`'s log in storage (the local runner's name for it under the root's logs/)."""
+    return f"logs/{name.replace('/', '__')}.log"
+
+
+def failure_key(name: str) -> str:
+    return log_key(name).replace(".log", ".failed.json")
+
+
 def _read_files(run_dir: Path):
     """(relative path, bytes) of every file of a run directory. checkpoints/latest.pt first: what
     is read after it is as new or newer (the metrics rows past it, which a resume cuts; the
     DAgger data it needs), so a snapshot taken while the run writes still resumes."""
     run_dir = Path(run_dir)
     paths = sorted(p for p in run_dir.rglob("*") if p.is_file())
-    latest = run_dir / "checkpoints" / "latest.pt"
+    latest = run_dir / LATEST
     paths.sort(key=lambda p: p != latest)
     for p in paths:
         rel = p.relative_to(run_dir).as_posix()
@@ -245,22 +304,32 @@ class CheckpointPusher:
         self.error: BaseException | None = None
 
     def __enter__(self):
+        self._beat()
         self._thread.start()
         return self
 
     def __exit__(self, *exc):
         self._stop.set()
         self._thread.join()
+        with contextlib.suppress(Exception):  # a stale beat goes out of date by itself
+            self.storage.stop_beating(self.name)
+
+    def _beat(self) -> None:
+        try:
+            self.storage.beat(self.name, self.every_s)
+        except Exception as err:  # retried on the next tick; status shows it running meanwhile or not
+            self.error = err
 
     def _loop(self) -> None:
         while not self._stop.wait(self.every_s):
+            self._beat()
             try:
                 self.push_if_changed()
             except Exception as err:  # a failed periodic push is retried on the next tick
                 self.error = err
 
     def push_if_changed(self) -> bool:
-        latest = self.run_dir / "checkpoints" / "latest.pt"
+        latest = self.run_dir / LATEST
         try:
             st = latest.stat()
         except FileNotFoundError:
@@ -294,6 +363,14 @@ def file_lock(path: Path):
             yield
         finally:
             fcntl.flock(f, fcntl.LOCK_UN)
+
+
+def storage_apart(storage: str | os.PathLike | None, root: Path) -> Storage | None:
+    """The `--storage` given, unless there is none or it is the root itself (where every job
+    then works directly, as on one machine)."""
+    if storage is None or ("://" not in str(storage) and Path(storage).resolve() == Path(root).resolve()):
+        return None
+    return Storage(storage)
 
 
 def scratch_root(storage: Storage, experiment: str, scale: str) -> Path:

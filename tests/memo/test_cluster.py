@@ -251,6 +251,8 @@ def test_cluster_run_survives_a_lost_node_and_reports_as_one_machine(tmp_path, s
     # The report of the cluster's runs, read from storage, while the local run ends.
     pulled = tmp_path / "pulled"
     report = _memo(*_report_args(spec, pulled), "--storage", storage, cwd=tmp_path, env=_env(env_s3))
+    status_args = ("experiment", "status", spec, "--scale", "smoke", "--root", tmp_path / "driver")
+    status = _memo(*status_args, "--storage", storage, cwd=tmp_path, env=_env(env_s3))
     _finish(local)
     print(f"local run done {time.perf_counter() - t0:.1f} s")
     local_report = _memo(*_report_args(spec, tmp_path / "local"), cwd=tmp_path, env=_env({}))
@@ -259,6 +261,8 @@ def test_cluster_run_survives_a_lost_node_and_reports_as_one_machine(tmp_path, s
     print(f"reports done {time.perf_counter() - t0:.1f} s")
     ran, reused = map(int, re.search(r"(\d+) jobs run, (\d+) reused", out).groups())
     assert (ran, reused) == (4, 0), out
+    # as storage says it: every job done, none left running (each heartbeat removed at its end)
+    assert f"(smoke, {storage}): 4 done, 0 running, 0 interrupted, 0 not started" in _finish(status)
     summary = client.get_object(Bucket=BUCKET, Key="exp/experiment-summary.json")["Body"].read().decode()
     assert '"resumed": 1' in summary, summary  # the expert, from the checkpoint the lost node pushed
     assert not scratch[victim].exists()  # nothing the survivor used came from the lost node's disk

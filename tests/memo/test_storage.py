@@ -14,8 +14,10 @@ import time
 from pathlib import Path
 
 import pytest
+import torch
 
 from memo.errors import RunError
+from memo.experiments import runner
 from memo.experiments.plan import Job
 from memo.experiments.runner import _relocate, run_stored_job, stored_status
 from memo.experiments.storage import PULLED, CheckpointPusher, Storage
@@ -143,6 +145,53 @@ def test_a_job_whose_input_is_half_pushed_does_not_start(tmp_path, monkeypatch):
     assert not result.ok and "not done" in result.error
     assert not list((tmp_path / "scratch").rglob("*.log"))  # its command never ran
     assert storage.done(job.name) is None
+
+
+def test_a_failed_attempt_is_recorded_in_storage_until_the_next_attempt(tmp_path, monkeypatch):
+    storage = Storage(tmp_path / "store")
+    monkeypatch.setenv("MEMO_SCRATCH", str(tmp_path / "scratch"))
+    job = Job(
+        "pretrain/seed0/memo",
+        ("imitate", "--expert", "/root/pretrain/seed0/expert", "--out", "/root/pretrain/seed0/memo"),
+        ("pretrain/seed0/expert",),
+    )
+    result = run_stored_job(job, "/root", storage.uri, ("exp", "smoke"))  # its input was never pushed
+    assert not result.ok and storage.failure(job.name)["error"] == result.error
+    files = storage.push("pretrain/seed0/expert", _run_dir(tmp_path / "expert"))
+    storage.mark_done("pretrain/seed0/expert", files, {"ok": True})
+    seen = []
+
+    def succeed(job, args, log, resumed, threads, driver, pusher=None):
+        seen.append(storage.failure(job.name))  # cleared as the attempt starts
+        return runner.JobResult(job.name, True, resumed, 1.0, 1.0, str(log), "", "abc", tuple(job.args))
+
+    monkeypatch.setattr(runner, "_run_command", succeed)
+    (tmp_path / "scratch").mkdir(exist_ok=True)
+    assert run_stored_job(job, "/root", storage.uri, ("exp", "smoke")).ok
+    assert seen == [None] and storage.failure(job.name) is None
+
+
+def test_a_snapshot_records_its_checkpoints_step(tmp_path):
+    storage = Storage(tmp_path / "store")
+    run = _run_dir(tmp_path / "run", n=1)
+    storage.push("job", run)
+    assert storage.checkpoint("job")["progress"] == {}  # latest.pt not a memo checkpoint
+    torch.save({"global_step": 4096, "weights": torch.zeros(3)}, run / "checkpoints" / "latest.pt")
+    storage.push("job", run)
+    assert storage.checkpoint("job")["progress"] == {"global_step": 4096}
+
+
+def test_the_pusher_beats_while_the_job_runs_and_stops_when_it_ends(tmp_path):
+    storage = Storage(tmp_path / "store")
+    run = _run_dir(tmp_path / "run", n=1)
+    with CheckpointPusher(storage, "job", run, every_s=0.05):
+        beat = storage.running("job")
+        assert beat is not None and beat["pid"] == os.getpid() and beat["every_s"] == 0.05
+        time.sleep(0.2)
+        assert storage.running("job")["time"] > beat["time"]  # renewed each interval
+    assert storage.running("job") is None  # gone once the job's process ended
+    storage.beat("job", every_s=30.0)
+    assert storage.running("job", now=time.time() + 3 * 30 + 61) is None  # a dead node's goes stale
 
 
 def test_the_pusher_pushes_each_new_checkpoint_and_drops_old_blobs(tmp_path):

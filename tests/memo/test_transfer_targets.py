@@ -639,6 +639,51 @@ def test_a_failed_job_is_shown_failed_with_its_error_until_a_rerun_succeeds(tmp_
     assert job_state(root, job) == "done" and not runner.failure_record(root, job).exists()
 
 
+def test_status_with_storage_reads_what_a_cluster_run_pushed(tmp_path):
+    """`memo experiment status SPEC --storage URI` (the driver's root empty, every fact in
+    storage): a done marker and its CPU time, a failed attempt with its error, an interrupted
+    job at its pushed checkpoint's step, a running one by its fresh heartbeat, which goes stale
+    when its node dies."""
+    import time
+
+    from typer.testing import CliRunner
+
+    from memo.cli import app
+    from memo.experiments.status import StoredRuns, experiment_status
+    from memo.experiments.storage import Storage
+
+    path = _spec(tmp_path, f"transfer_robots: [{ROBOTS / 'centipede-8.yaml'}]\n")
+    spec = load_experiment(path)
+    root, storage = tmp_path / "runs", Storage(tmp_path / "store")
+    (tmp_path / "expert").mkdir()
+    (tmp_path / "expert" / "config.yaml").write_text("seed: 0\n")
+    files = storage.push("pretrain/seed0/expert", tmp_path / "expert")
+    storage.mark_done("pretrain/seed0/expert", files, {"ok": True, "resumed": False, "cpu_s": 100.0})
+    storage.mark_failed("pretrain/seed0/memo", {"error": "exit 1; see s3://b/logs/pretrain__seed0__memo.log"})
+    transfer_job = "transfer/centipede-8/memo/seed0"
+    storage.push(transfer_job, _tiny_transfer(tmp_path / "transfer", 0).path)  # its checkpoint at 1,024
+    storage.beat("transfer/centipede-8/rl-mlp/seed0", every_s=30.0)
+    by = experiment_status(spec, "smoke", root, StoredRuns(storage))
+    assert by["expert"].counts["done"] == 1 and by["rl-mlp"].counts["running"] == 1
+    assert by["memo"].counts == {"done": 0, "running": 0, "interrupted": 1, "failed": 1, "new": 0}
+    assert by["memo"].progress == [
+        "pretrain/seed0/memo (failed: exit 1; see s3://b/logs/pretrain__seed0__memo.log)",
+        f"{transfer_job} at 1,024 of 3,000 steps",
+    ]
+    assert not root.exists()  # read from storage only
+    result = CliRunner().invoke(
+        app, ["experiment", "status", str(path), "--root", str(root), "--storage", str(tmp_path / "store")]
+    )
+    assert result.exit_code == 0, result.output
+    assert (
+        f"targets (smoke, {storage.uri}): 1 done, 1 running, 1 interrupted, 1 failed, 0 not started"
+        in result.output
+    )
+    stale = {**storage.running("transfer/centipede-8/rl-mlp/seed0"), "time": time.time() - 3600}
+    storage.put_json("runs/transfer/centipede-8/rl-mlp/seed0/running.json", stale)  # its node died
+    assert experiment_status(spec, "smoke", root, StoredRuns(storage))["rl-mlp"].counts["new"] == 1
+
+
 def test_a_robot_that_does_not_build_stops_the_run_before_any_job(tmp_path):
     """A typo in a transfer robot's file is found before the pretraining runs, not after it:
     the error names the spec's field, the robot file and its bad field, and no folder is made."""
