@@ -51,7 +51,14 @@ from memo.experiments import load_experiment  # noqa: E402
 from memo.experiments.matrix import load_matrix  # noqa: E402
 from memo.experiments.plan import Job, job_dir, plan  # noqa: E402
 from memo.experiments.runner import DONE_MARKER, plan_stages, queue_stages  # noqa: E402
-from memo.experiments.status import policy_kind, ppo_class, ppo_updates, share_left  # noqa: E402
+from memo.experiments.status import (  # noqa: E402
+    measured_key,
+    policy_kind,
+    ppo_class,
+    ppo_updates,
+    read_measured,
+    share_left,
+)
 
 
 def finished(root: Path, job: Job) -> bool:
@@ -129,18 +136,22 @@ def main() -> None:
     per_update: dict[tuple, float] = {}
     with tempfile.TemporaryDirectory() as tmp:
         for i, cls in enumerate(classes):
-            if _key(cls) in cache:
-                per_update[cls] = cache[_key(cls)]
+            if measured_key(cls) in cache:
+                per_update[cls] = cache[measured_key(cls)]
                 continue
-            per_update[cls] = cache[_key(cls)] = update_cpu_seconds(cls, Path(tmp) / f"c{i}")
+            per_update[cls] = cache[measured_key(cls)] = update_cpu_seconds(cls, Path(tmp) / f"c{i}")
             _write_measured(args.measured, cache)
             print(f"[{i + 1}/{len(classes)}] {cls[0]:<9} {Path(cls[1]).stem:<14} {Path(cls[2]).stem:<18} "
                   f"{cls[3]}x{cls[4]}/{cls[5]}: {per_update[cls]:.1f} CPU s per update", flush=True)  # fmt: skip
 
     all_jobs = [pair for jobs in by_spec.values() for pair in jobs]
     for job, _root in all_jobs:  # a resumed finished job is estimated too: its class is needed
-        if job.args[0] != "imitate" and ppo_class(job) not in per_update and _key(ppo_class(job)) in cache:
-            per_update[ppo_class(job)] = cache[_key(ppo_class(job))]
+        if (
+            job.args[0] != "imitate"
+            and ppo_class(job) not in per_update
+            and measured_key(ppo_class(job)) in cache
+        ):
+            per_update[ppo_class(job)] = cache[measured_key(ppo_class(job))]
     factors = calibration(all_jobs, cache)
     scaled = ", ".join(f"{k} x{r:.2f} ({n} jobs)" for k, (r, n) in sorted(factors.items()))
     lines = [
@@ -224,9 +235,9 @@ def calibration(jobs: list[tuple[Job, Path]], cache: dict[str, float]) -> dict[s
     ratios: dict[str, list[float]] = {}
     for job, root in jobs:
         cpu = finished_cpu(root, job)
-        if job.args[0] == "imitate" or cpu is None or _key(ppo_class(job)) not in cache:
+        if job.args[0] == "imitate" or cpu is None or measured_key(ppo_class(job)) not in cache:
             continue
-        ratio = cpu / (ppo_updates(job) * cache[_key(ppo_class(job))])
+        ratio = cpu / (ppo_updates(job) * cache[measured_key(ppo_class(job))])
         for name in (policy_kind(job), "all"):
             ratios.setdefault(name, []).append(ratio)
     return {k: (float(np.median(v)), len(v)) for k, v in ratios.items()}
@@ -243,16 +254,8 @@ def _estimate(job: Job, root: Path, imitation_done: dict, all_imitations: list, 
     return ppo_updates(job) * per_update[ppo_class(job)] * factor
 
 
-def _key(cls: tuple) -> str:
-    """A measurement's name in the --measured file: policy, robot and task by their stems."""
-    kind, robot, task, envs, steps, minibatches = cls
-    return f"{kind} {Path(robot).stem} {Path(task).stem} {envs}x{steps}/{minibatches}"
-
-
 def _read_measured(path: Path | None) -> dict[str, float]:
-    import json
-
-    return json.loads(path.read_text()) if path is not None and path.is_file() else {}
+    return read_measured(path) if path is not None and path.is_file() else {}
 
 
 def _write_measured(path: Path | None, cache: dict[str, float]) -> None:

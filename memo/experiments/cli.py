@@ -28,6 +28,12 @@ def _fail(err: Exception) -> None:
     raise typer.Exit(1)
 
 
+MEASURED = typer.Option(
+    None,
+    help="CPU seconds of one PPO update per policy, robot, task and rollout, measured (a JSON file "
+    "benchmarks/matrix_cost.py --measured writes; docs/results/matrix-measured.json): prices the "
+    "jobs that no finished job prices",
+)
 RUNS = typer.Option(
     None, help="with several specs: their runs, RUNS/<name>/<scale> (default runs/experiments)"
 )
@@ -139,6 +145,7 @@ def matrix(
         "--status",
         help="print how far each stage is (jobs done, running, begun) and its CPU time left; run nothing",
     ),
+    measured: Path = MEASURED,
 ):
     """Every stage of a matrix file in one Ray session, a stage's jobs before the next stage's
     (a core a stage's last jobs leave free takes the next stage's first), then the overview
@@ -150,11 +157,12 @@ def matrix(
     try:
         grid = load_matrix(matrix_path)
         if status:
-            from memo.experiments.status import matrix_status_lines
+            from memo.experiments.status import matrix_status_lines, read_measured
 
             titles = [stage.title for stage in grid.stages]
             planned = plan_stages(grid.stages, scale, where)
-            typer.echo("\n".join(matrix_status_lines(titles, planned, Path(where).absolute())))
+            lines = matrix_status_lines(titles, planned, Path(where).absolute(), read_measured(measured))
+            typer.echo("\n".join(lines))
             return
         if dry_run:
             queue = queue_stages(grid.stages, plan_stages(grid.stages, scale, where))
@@ -261,18 +269,20 @@ def status(
     root: Path = ROOT,
     runs: Path = RUNS,
     storage: str = STORAGE,
+    measured: Path = MEASURED,
 ):
     """How far each experiment is (jobs done, running, interrupted and how far, failed, not
     started, per method, and the CPU time left); runs nothing. With --storage, as a cluster
     run's storage says it (one spec)."""
-    from memo.experiments.status import StoredRuns, status_lines
+    from memo.experiments.status import StoredRuns, read_measured, status_lines
     from memo.experiments.storage import storage_apart
 
     try:
+        costs = read_measured(measured)
         for spec in _load_specs(spec_paths, root, storage):
             where = _root(spec, scale, root, runs)
             store = storage_apart(storage, where)
-            typer.echo("\n".join(status_lines(spec, scale, where, store and StoredRuns(store))))
+            typer.echo("\n".join(status_lines(spec, scale, where, store and StoredRuns(store), costs)))
     except RunError as err:
         _fail(err)
 

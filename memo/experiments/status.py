@@ -14,8 +14,10 @@ It also estimates the CPU time left: each unfinished job costs what the finished
 method and stage (its pretraining, or its transfer to the same target) took, by their done
 markers' CPU seconds (a job finished in one go; a resumed one recorded only its last part),
 less the share an interrupted job has done; without any, what finished jobs of the same class
-took per PPO update or DAgger iteration (CostModel). A job with nothing to go by has no
-estimate and is counted as such (benchmarks/matrix_cost.py measures those)."""
+took per PPO update or DAgger iteration; without those, given a file of measured updates
+(`--measured`, written by benchmarks/matrix_cost.py), a PPO job's updates at its class's
+measured cost, calibrated by the finished jobs (CostModel). A job with nothing to go by has no
+estimate and is counted as such."""
 
 from __future__ import annotations
 
@@ -25,6 +27,7 @@ import statistics
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from memo.errors import RunError
 from memo.experiments.plan import IMITATION_ABLATION, Job, job_dir, plan
 from memo.experiments.runner import DONE_MARKER, failure_record, job_running, job_status
 from memo.experiments.spec import FINE_TUNED_EXPERT, PPO_PRETRAINED, ExperimentSpec
@@ -259,18 +262,46 @@ def _unit_cost(root: Path, job: Job) -> tuple[tuple, int] | None:
     return (("imitate", Path(job.home or root)), int(iterations)) if iterations else None
 
 
+ANY_IMITATION = ("imitate", None)  # CostModel.per_unit: the finished imitations of every experiment
+
+
+def measured_key(cls: tuple) -> str:
+    """A ppo_class's name in a measured-updates file (benchmarks/matrix_cost.py --measured:
+    CPU seconds of one update, measured): policy, robot and task by their stems."""
+    kind, robot, task, envs, steps, minibatches = cls
+    return f"{kind} {Path(robot).stem} {Path(task).stem} {envs}x{steps}/{minibatches}"
+
+
+def read_measured(path: Path | None) -> dict[str, float]:
+    """A measured-updates file ({measured_key: CPU s per update}); {} for none."""
+    if path is None:
+        return {}
+    try:
+        return {str(k): float(v) for k, v in json.loads(Path(path).read_text()).items()}
+    except (OSError, ValueError, AttributeError) as err:
+        raise RunError(
+            f"--measured {path}: not a file of measured updates ({err}); make it with "
+            "benchmarks/matrix_cost.py --measured FILE"
+        ) from None
+
+
 class CostModel:
     """What unfinished jobs will cost, from the finished ones (their done markers' CPU seconds;
     a job finished in one go): a job costs the median of the finished jobs of its experiment,
     method and stage; without any, a PPO job's updates x the median CPU seconds per update of
     the finished jobs of its ppo_class (the same policy, robot, task and rollout, whichever
     method ran them: a frozen-module transfer costs a little less than training the same
-    policy), an imitation's iterations x those of the finished imitations of its experiment;
-    else no estimate."""
+    policy), an imitation's iterations x those of the finished imitations of its experiment
+    (else of any experiment); without those, with `measured` (CPU seconds of one update per
+    ppo_class, measured: read_measured), a PPO job's updates x its class's measured update x
+    the median of what finished jobs of its policy kind took against their measured estimate
+    (of any kind's, else 1: two timed updates miss what a whole run adds); else no estimate."""
 
-    def __init__(self) -> None:
+    def __init__(self, measured: dict[str, float] | None = None) -> None:
         self.by_stage: dict[tuple, list[float]] = {}
         self.per_unit: dict[tuple, list[float]] = {}
+        self.measured = measured or {}
+        self.calibration: dict[str, list[float]] = {}  # policy kind or "all" -> recorded / measured
 
     def learn(self, root: Path, job: Job, runs: LocalRuns | StoredRuns | None = None) -> None:
         """Take a job into account if it finished in one go."""
@@ -279,8 +310,15 @@ class CostModel:
             return
         self.by_stage.setdefault(_cost_key(root, job), []).append(cpu)
         unit = _unit_cost(root, job)
-        if unit is not None:
-            self.per_unit.setdefault(unit[0], []).append(cpu / unit[1])
+        if unit is None:
+            return
+        self.per_unit.setdefault(unit[0], []).append(cpu / unit[1])
+        if unit[0][0] == "imitate":
+            self.per_unit.setdefault(ANY_IMITATION, []).append(cpu / unit[1])
+        elif measured_key(unit[0]) in self.measured:
+            ratio = cpu / (unit[1] * self.measured[measured_key(unit[0])])
+            for kind in (policy_kind(job), "all"):
+                self.calibration.setdefault(kind, []).append(ratio)
 
     def cpu_s(self, root: Path, job: Job) -> float | None:
         """The estimated CPU seconds of the whole job, None without anything to go by."""
@@ -288,8 +326,18 @@ class CostModel:
         if same_stage:
             return statistics.median(same_stage)
         unit = _unit_cost(root, job)
-        per_unit = self.per_unit.get(unit[0]) if unit else None
-        return unit[1] * statistics.median(per_unit) if per_unit else None
+        if unit is None:
+            return None
+        cls, units = unit
+        per_unit = self.per_unit.get(cls) or (
+            self.per_unit.get(ANY_IMITATION) if cls[0] == "imitate" else None
+        )
+        if per_unit:
+            return units * statistics.median(per_unit)
+        if cls[0] == "imitate" or measured_key(cls) not in self.measured:
+            return None
+        ratios = self.calibration.get(policy_kind(job)) or self.calibration.get("all") or [1.0]
+        return units * self.measured[measured_key(cls)] * statistics.median(ratios)
 
 
 def job_state(root: Path, job: Job) -> str:
@@ -316,13 +364,18 @@ def counts_text(counts: dict[str, int]) -> str:
 
 
 def experiment_status(
-    spec: ExperimentSpec, scale: str, root: Path, runs: LocalRuns | StoredRuns | None = None
+    spec: ExperimentSpec,
+    scale: str,
+    root: Path,
+    runs: LocalRuns | StoredRuns | None = None,
+    measured: dict[str, float] | None = None,
 ) -> dict[str, MethodStatus]:
     """method ("expert" for the experts) -> its jobs' states and estimated CPU time left, in the
-    spec's order. `runs`: where the facts are read (default: the run directories under `root`)."""
+    spec's order. `runs`: where the facts are read (default: the run directories under `root`);
+    `measured`: CostModel's measured updates."""
     runs = runs or LocalRuns(root)
     out: dict[str, MethodStatus] = {}
-    costs = CostModel()
+    costs = CostModel(measured)
     left: list[tuple[Job, float]] = []  # unfinished jobs, the share of each still to run
     for job in plan(spec, scale, root):
         state = runs.state(job)
@@ -342,10 +395,14 @@ def experiment_status(
 
 
 def status_lines(
-    spec: ExperimentSpec, scale: str, root: Path, runs: LocalRuns | StoredRuns | None = None
+    spec: ExperimentSpec,
+    scale: str,
+    root: Path,
+    runs: LocalRuns | StoredRuns | None = None,
+    measured: dict[str, float] | None = None,
 ) -> list[str]:
     runs = runs or LocalRuns(root)
-    by = experiment_status(spec, scale, root, runs)
+    by = experiment_status(spec, scale, root, runs, measured)
     total = {s: sum(m.counts[s] for m in by.values()) for s in STATES}
     left = sum((m.left for m in by.values()), Estimate())
     lines = [
@@ -364,14 +421,16 @@ def status_lines(
     return lines
 
 
-def matrix_status_lines(titles: list[str], planned: list, runs: Path) -> list[str]:
+def matrix_status_lines(
+    titles: list[str], planned: list, runs: Path, measured: dict[str, float] | None = None
+) -> list[str]:
     """`memo experiment matrix FILE --status`: per stage (its title and, from
     runner.plan_stages, the jobs it selects), how many are done, running, interrupted, failed and
     not started, the CPU time its unfinished jobs have left (CostModel, from the finished jobs of
     whichever matrix stage ran them), and how far each begun one is; then the whole matrix's. A job several stages select
     counts under the first, as the matrix runs it."""
     jobs_of = [[(root, job) for _spec, root, jobs in specs for job in jobs] for specs in planned]
-    costs = CostModel()
+    costs = CostModel(measured)
     for root, job in dict((job_dir(r, j), (r, j)) for stage in jobs_of for r, j in stage).values():
         costs.learn(root, job)
     seen: set[Path] = set()
@@ -400,6 +459,8 @@ def matrix_status_lines(titles: list[str], planned: list, runs: Path) -> list[st
         )
         lines += [f"  {b}" for b in begun]
     if whole.estimated or whole.unknown:
-        measure = " (benchmarks/matrix_cost.py measures those)" if whole.unknown else ""
+        measure = (
+            " (--measured FILE prices them: benchmarks/matrix_cost.py makes it)" if whole.unknown else ""
+        )
         lines.append(f"the whole matrix: {whole.text()}{measure}")
     return lines

@@ -192,7 +192,7 @@ def test_status_tells_how_far_each_stage_is_and_runs_nothing(tmp_path):
     assert lines[rest + 1].endswith(" steps (running)") and "/rl-mlp/seed0 at 1,024" in lines[rest + 1]
     # the expert done is the first stage's (its memo needs it): not counted again in the second
     assert all("expert" not in line for line in lines[rest:])
-    assert re.fullmatch(r"the whole matrix: \d+ jobs without an estimate \(benchmarks/matrix_cost.py measures those\)",
+    assert re.fullmatch(r"the whole matrix: \d+ jobs without an estimate \(--measured FILE prices them: .*\)",
                         lines[-1])  # fmt: skip
     assert sorted(p.name for p in runs.iterdir()) == [
         "centipede-6-to-12",

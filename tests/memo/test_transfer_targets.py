@@ -786,6 +786,49 @@ def test_status_estimates_a_job_without_finished_peers_from_jobs_of_its_class(tm
     assert (by["rl-modular"].left.estimated, by["rl-modular"].left.unknown) == (1, 1)
 
 
+def test_status_prices_jobs_without_finished_peers_from_measured_updates(tmp_path):
+    """With a file of measured updates, a PPO job of a class no finished job ran costs its
+    updates x its measured update x what finished jobs of its policy kind took against their
+    own measured estimate; an imitation without peers in its experiment, what imitations took
+    per DAgger iteration anywhere; a class the file lacks stays without an estimate."""
+    from typer.testing import CliRunner
+
+    from memo.cli import app
+    from memo.experiments.status import CostModel, measured_key, ppo_class, read_measured
+
+    body = f"transfer_robots: [{ROBOTS / 'centipede-8.yaml'}]\n"
+    spec = load_experiment(_spec(tmp_path, body, methods="memo, rl-mlp"))
+    root = tmp_path / "runs"
+    jobs = {j.name: j for j in plan(spec, "smoke", root)}
+    expert, rl_mlp = jobs["pretrain/seed0/expert"], jobs["transfer/centipede-8/rl-mlp/seed0"]
+    imitation, transfer = jobs["pretrain/seed0/memo"], jobs["transfer/centipede-8/memo/seed0"]
+    (root / expert.name).mkdir(parents=True)  # its updates measured at 2 s each; it took 6 s
+    (root / expert.name / DONE_MARKER).write_text(json.dumps({"ok": True, "resumed": False, "cpu_s": 6.0}))
+    measured = {measured_key(ppo_class(expert)): 2.0, measured_key(ppo_class(rl_mlp)): 5.0}
+    (tmp_path / "measured.json").write_text(json.dumps(measured))
+    assert read_measured(tmp_path / "measured.json") == measured
+    costs = CostModel(measured)
+    costs.learn(root, expert)
+    updates = {name: -(-int(j.arg("--steps")) // (int(j.arg("--num-envs")) * int(j.arg("--num-steps"))))
+               for name, j in jobs.items() if j.arg("--steps")}  # fmt: skip
+    ratio = 6.0 / (updates[expert.name] * 2.0)  # the MLP's calibration: recorded / measured
+    assert costs.cpu_s(root, rl_mlp) == pytest.approx(updates[rl_mlp.name] * 5.0 * ratio)
+    assert costs.cpu_s(root, transfer) is None  # a modular transfer's class is not in the file
+    assert costs.cpu_s(root, imitation) is None and CostModel().cpu_s(root, rl_mlp) is None
+    other = tmp_path / "other"  # another experiment's finished imitation: 2 iterations at 15 s
+    (other / "pretrain/seed0/memo").mkdir(parents=True)
+    (other / "pretrain/seed0/memo" / DONE_MARKER).write_text(json.dumps({"ok": True, "cpu_s": 30.0}))
+    costs.learn(other, {j.name: j for j in plan(spec, "smoke", other)}["pretrain/seed0/memo"])
+    assert costs.cpu_s(root, imitation) == pytest.approx(30.0)
+    (tmp_path / "bad.json").write_text("[1, 2]")
+    args = ["experiment", "status", str(spec.source), "--root", str(root), "--scale", "smoke"]
+    result = CliRunner().invoke(app, [*args, "--measured", str(tmp_path / "bad.json")])
+    assert result.exit_code != 0 and "not a file of measured updates" in result.output
+    assert "; 3 jobs without an estimate" in CliRunner().invoke(app, args).output
+    result = CliRunner().invoke(app, [*args, "--measured", str(tmp_path / "measured.json")])
+    assert result.exit_code == 0 and "left for 1 job, 2 without an estimate" in result.output, result.output
+
+
 def test_fields_the_loader_sets_are_refused_in_the_file(tmp_path):
     path = _spec(tmp_path, "transfer_tasks: [locomotion-gap]\npretraining_experiment: elsewhere\n")
     with pytest.raises(RunError, match=r"pretraining_experiment: set by the loader"):
