@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import statistics
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -67,6 +68,13 @@ class Estimate:
         if self.unknown:
             parts.append(f"{jobs(self.unknown) if not self.estimated else self.unknown} without an estimate")
         return ", ".join(parts)
+
+    def hours_text(self, cores: int) -> str:
+        """' (~7.4 h on 2 cores, one job a core)' of the estimated jobs, '' without any: a floor,
+        since a job waits for the jobs it needs and a run's last jobs leave cores idle."""
+        if not self.estimated or cores < 1:
+            return ""
+        return f" (at least ~{self.cpu_s / 3600 / cores:.1f} h on {cores} core{'s' * (cores != 1)})"
 
 
 @dataclass
@@ -400,14 +408,17 @@ def status_lines(
     root: Path,
     runs: LocalRuns | StoredRuns | None = None,
     measured: dict[str, float] | None = None,
+    cores: int = os.cpu_count() or 1,
 ) -> list[str]:
+    """The status of one experiment: its totals (and the time left on `cores`, this machine's
+    by default), then a line per method and each begun job's progress."""
     runs = runs or LocalRuns(root)
     by = experiment_status(spec, scale, root, runs, measured)
     total = {s: sum(m.counts[s] for m in by.values()) for s in STATES}
     left = sum((m.left for m in by.values()), Estimate())
     lines = [
         f"{spec.name} ({scale}, {runs.where()}): {counts_text(total)}"
-        + ("" if total["done"] == sum(total.values()) else f"; {left.text()}"),
+        + ("" if total["done"] == sum(total.values()) else f"; {left.text()}{left.hours_text(cores)}"),
     ]
     for method, m in by.items():
         c = m.counts
@@ -422,7 +433,11 @@ def status_lines(
 
 
 def matrix_status_lines(
-    titles: list[str], planned: list, runs: Path, measured: dict[str, float] | None = None
+    titles: list[str],
+    planned: list,
+    runs: Path,
+    measured: dict[str, float] | None = None,
+    cores: int = os.cpu_count() or 1,
 ) -> list[str]:
     """`memo experiment matrix FILE --status`: per stage (its title and, from
     runner.plan_stages, the jobs it selects), how many are done, running, interrupted, failed and
@@ -462,5 +477,5 @@ def matrix_status_lines(
         measure = (
             " (--measured FILE prices them: benchmarks/matrix_cost.py makes it)" if whole.unknown else ""
         )
-        lines.append(f"the whole matrix: {whole.text()}{measure}")
+        lines.append(f"the whole matrix: {whole.text()}{whole.hours_text(cores)}{measure}")
     return lines

@@ -756,8 +756,8 @@ def test_status_estimates_the_cpu_time_left_from_finished_jobs_of_the_same_stage
     assert memo.estimated == 3 and memo.unknown == 0
     assert memo.cpu_s == pytest.approx(30.0 + 3600.0 * (1 - 1024 / 3000) + 3600.0)
     assert by["rl-mlp"].left.estimated == 0 and by["rl-mlp"].left.unknown == 3  # nothing to go by
-    head = status_lines(spec, "smoke", root)[0]
-    assert "~1.7 core-h left for 3 jobs, 3 without an estimate" in head
+    head = status_lines(spec, "smoke", root, cores=2)[0]
+    assert head.endswith("~1.7 core-h left for 3 jobs, 3 without an estimate (at least ~0.8 h on 2 cores)")
 
 
 def test_status_estimates_a_job_without_finished_peers_from_jobs_of_its_class(tmp_path):
