@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import typer
@@ -282,7 +283,9 @@ def status(
         for spec in _load_specs(spec_paths, root, storage):
             where = _root(spec, scale, root, runs)
             store = storage_apart(storage, where)
-            typer.echo("\n".join(status_lines(spec, scale, where, store and StoredRuns(store), costs)))
+            cores = 0 if store else os.cpu_count() or 1  # a cluster's cores are not this machine's
+            lines = status_lines(spec, scale, where, store and StoredRuns(store), costs, cores)
+            typer.echo("\n".join(lines))
     except RunError as err:
         _fail(err)
 

@@ -70,8 +70,9 @@ class Estimate:
         return ", ".join(parts)
 
     def hours_text(self, cores: int) -> str:
-        """' (~7.4 h on 2 cores, one job a core)' of the estimated jobs, '' without any: a floor,
-        since a job waits for the jobs it needs and a run's last jobs leave cores idle."""
+        """' (at least ~7.4 h on 2 cores)' for the estimated jobs ('' without any, or for 0
+        cores): a floor, since a job waits for the jobs it needs and a run's last jobs leave
+        cores idle."""
         if not self.estimated or cores < 1:
             return ""
         return f" (at least ~{self.cpu_s / 3600 / cores:.1f} h on {cores} core{'s' * (cores != 1)})"

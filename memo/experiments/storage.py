@@ -317,7 +317,7 @@ class CheckpointPusher:
     def _beat(self) -> None:
         try:
             self.storage.beat(self.name, self.every_s)
-        except Exception as err:  # retried on the next tick; status shows it running meanwhile or not
+        except Exception as err:  # retried on the next tick; until then status may not see it running
             self.error = err
 
     def _loop(self) -> None:
