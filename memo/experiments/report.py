@@ -24,6 +24,8 @@ The numbers, defined once here and used by the experiment report and `memo demo`
 - MeMo against each baseline (`ratios_by_baseline`): the paper's ratio with each comparable
   baseline's final return as the target in turn, for when the best is out of MeMo's reach and
   the next is not (never bold: the headline is the ratio to the best).
+- MeMo against its ablations (`ratios_by_ablation`, spec.ABLATIONS): the same ratio with each
+  ablation's final return as the target, and MeMo's final minus the ablation's.
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from memo.experiments.spec import BASELINES
+from memo.experiments.spec import ABLATIONS, BASELINES
 
 FINAL_WINDOW = 10  # rollouts: the final return's window and the smoothing window of crossings
 _TOL = 1e-9  # relative: a smoothed curve that ends exactly at a return counts as reaching it
@@ -206,6 +208,16 @@ def ratios_by_baseline(curves: dict[str, Curve], memo: str = "memo") -> dict[str
     return {m: sample_efficiency(curves, memo, against=m) for m in order}
 
 
+def ratios_by_ablation(curves: dict[str, Curve], memo: str = "memo") -> dict[str, Ratio]:
+    """MeMo's ratio against each of its ablations that ran (spec.ABLATIONS; the ablation's final
+    return the target, its budget over MeMo's first crossing), the best ablation first: the
+    paper's ablation figure as numbers."""
+    if memo not in curves:
+        return {}
+    order = sorted((m for m in ABLATIONS if m in curves), key=lambda m: -final_return(curves[m]))
+    return {m: sample_efficiency(curves, memo, against=m) for m in order}
+
+
 def sample_efficiency(curves: dict[str, Curve], memo: str = "memo", against: str | None = None) -> Ratio:
     """The paper's ratio, and the first-crossing one, of method `memo` to the best baseline (or
     to the baseline `against`)."""
@@ -349,9 +361,11 @@ def markdown_table(
     budget: str,
     notes: list[str] | tuple[str, ...] = (),
     against: dict[str, Ratio] | None = None,
+    ablations: dict[str, Ratio] | None = None,
 ) -> str:
     """One comparison: the table, how its numbers are defined, the ratios (and, given `against`,
-    MeMo's against each baseline: `ratios_by_baseline`), then `notes`."""
+    MeMo's against each baseline: `ratios_by_baseline`; given `ablations`, against each of its
+    ablations: `ratios_by_ablation`), then `notes`."""
 
     def fmt(x):
         return "never" if x is None else f"{x:,.0f}"
@@ -397,6 +411,9 @@ def markdown_table(
     lines += [""] + [x for line in ratio_lines(ratio) for x in (line, "")]
     table = baseline_ratio_table(against or {})
     lines += table + [""] * bool(table)
+    memo_final = next((r.final for r in rows if r.method == "memo"), None)
+    table = ablation_ratio_table(ablations or {}, memo_final)
+    lines += table + [""] * bool(table)
     for note in notes:
         lines += [note, ""]
     return "\n".join(lines).rstrip("\n") + "\n"
@@ -417,6 +434,27 @@ def baseline_ratio_table(ratios: dict[str, Ratio]) -> list[str]:
     for name, r in ratios.items():
         reach = "never" if r.memo_steps is None else f"{r.memo_steps:,.0f}"
         lines.append(f"| {name} | {r.target:.2f} | {reach} | {format_short_ratio(r)} |")
+    return lines
+
+
+def ablation_ratio_table(ratios: dict[str, Ratio], memo_final: float | None) -> list[str]:
+    """MeMo against each of its ablations as Markdown lines (none without an ablation): what the
+    part the ablation changes is worth, in final return and in steps."""
+    if not ratios or memo_final is None:
+        return []
+    lines = [
+        f"MeMo against its ablations ({PAPER_RATIO}, as for the baselines: the ablation's whole budget "
+        "over the steps MeMo's smoothed curve needs to first reach the ablation's final return; "
+        "MeMo's final return minus the ablation's):",
+        "",
+        "| ablation | its final return | MeMo's final minus it | MeMo's smoothed curve first reaches it at | ratio |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for name, r in ratios.items():
+        reach = "never" if r.memo_steps is None else f"{r.memo_steps:,.0f}"
+        lines.append(
+            f"| {name} | {r.target:.2f} | {memo_final - r.target:+.2f} | {reach} | {format_short_ratio(r)} |"
+        )
     return lines
 
 

@@ -355,8 +355,8 @@ def write_report(spec: ExperimentSpec, scale: str, root: Path, command: str, out
         notes = _notes(by) + success_table(root, jobs_by) + zero_shot_table(root, jobs_by)
         if len(groups) > 1:  # with one target the head's line says it
             notes.append(commit_line(group_commits))
-        against = report.ratios_by_baseline(curves)
-        sections.append(report.markdown_table(title, rows, best, ratio, budget, notes, against))
+        against, ablations = report.ratios_by_baseline(curves), report.ratios_by_ablation(curves)
+        sections.append(report.markdown_table(title, rows, best, ratio, budget, notes, against, ablations))
         name = stem(variant, robot)
         report.plot_curves(out / f"{name}.png", f"{spec.name}: {where or robot}", curves)
         report.write_curves_csv(out / f"{name}.csv", curves)

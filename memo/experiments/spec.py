@@ -38,6 +38,9 @@ Method = Literal[
     "metamorph",
 ]
 BASELINES: tuple[str, ...] = ("rl-mlp", "expert-fine-tune", "rl-modular", "nervenet", "metamorph")
+# MeMo with one part changed (docs/MEMO.md, the paper's ablations): no noise in imitation, an L1
+# or a Jacobian penalty on the master signal instead of noise, noise during RL instead of IL.
+ABLATIONS: tuple[str, ...] = ("memo-no-noise", "memo-l1", "memo-jacobian", "rl-modular-noise")
 # The seed's expert (the plain MLP MeMo imitates), loaded whole and fine-tuned on a new task
 # (`memo transfer --fine-tune` of its run; the reference's non-modular branch of train_rl.py):
 # the baseline a user has for free on a new task. An MLP reads one robot: task targets only.

@@ -175,6 +175,32 @@ def test_memo_against_each_baseline_when_the_best_is_out_of_reach():
     assert report.ratios_by_baseline({"rl-mlp": curves["rl-mlp"]}) == {}  # no MeMo run
 
 
+def test_memo_against_its_ablations_in_final_return_and_steps():
+    # memo-no-noise ends at 4 (budget 3000), reached by MeMo's smoothed curve at 400; memo-l1
+    # ends at 10, above MeMo's 8: never reached, and MeMo's final is 2 below it.
+    curves = {
+        m: report.mean_curve([r])
+        for m, r in (
+            ("rl-mlp", _run([0.0] * 10 + [4.0] * 20)),
+            ("memo-no-noise", _run([0.0] * 10 + [4.0] * 20)),
+            ("memo-l1", _run([10.0] * 30)),
+            ("memo", _run([0.0, 0.0] + [8.0] * 28)),
+        )
+    }
+    ablations = report.ratios_by_ablation(curves)
+    assert list(ablations) == ["memo-l1", "memo-no-noise"]  # the best ablation first; rl-mlp is none
+    assert ablations["memo-no-noise"].value == pytest.approx(3000 / 400)
+    rows, best, ratio = report.comparison(curves)
+    assert best == "rl-mlp"  # an ablation is never the best baseline
+    table = report.markdown_table("t", rows, best, ratio, "budget", ablations=ablations)
+    assert "| memo-l1 | 10.00 | -2.00 | never | not defined |" in table
+    assert "| memo-no-noise | 4.00 | +4.00 | 400 | 7.50x |" in table
+    assert report.ratios_by_ablation({"memo": curves["memo"], "rl-mlp": curves["rl-mlp"]}) == {}
+    assert "against its ablations" not in report.markdown_table(
+        "t", rows, best, ratio, "budget", ablations={}
+    )
+
+
 def test_demo_uses_the_shared_ratio(tmp_path):
     from memo.demo import DemoResult, table
 
