@@ -431,10 +431,15 @@ def baseline_ratio_table(ratios: dict[str, Ratio]) -> list[str]:
         "| baseline | its final return | MeMo's smoothed curve first reaches it at | ratio |",
         "| --- | --- | --- | --- |",
     ]
-    for name, r in ratios.items():
-        reach = "never" if r.memo_steps is None else f"{r.memo_steps:,.0f}"
-        lines.append(f"| {name} | {r.target:.2f} | {reach} | {format_short_ratio(r)} |")
+    lines += [
+        f"| {name} | {r.target:.2f} | {_reach(r)} | {format_short_ratio(r)} |" for name, r in ratios.items()
+    ]
     return lines
+
+
+def _reach(r: Ratio) -> str:
+    """Where MeMo's smoothed curve first reaches the ratio's target: steps, or "never"."""
+    return "never" if r.memo_steps is None else f"{r.memo_steps:,.0f}"
 
 
 def ablation_ratio_table(ratios: dict[str, Ratio], memo_final: float | None) -> list[str]:
@@ -450,11 +455,10 @@ def ablation_ratio_table(ratios: dict[str, Ratio], memo_final: float | None) -> 
         "| ablation | its final return | MeMo's final minus it | MeMo's smoothed curve first reaches it at | ratio |",
         "| --- | --- | --- | --- | --- |",
     ]
-    for name, r in ratios.items():
-        reach = "never" if r.memo_steps is None else f"{r.memo_steps:,.0f}"
-        lines.append(
-            f"| {name} | {r.target:.2f} | {memo_final - r.target:+.2f} | {reach} | {format_short_ratio(r)} |"
-        )
+    lines += [
+        f"| {name} | {r.target:.2f} | {memo_final - r.target:+.2f} | {_reach(r)} | {format_short_ratio(r)} |"
+        for name, r in ratios.items()
+    ]
     return lines
 
 
