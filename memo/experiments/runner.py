@@ -36,8 +36,10 @@ from memo.experiments.storage import (
     PULLED,
     CheckpointPusher,
     Storage,
+    failure_name,
     file_lock,
     log_key,
+    log_name,
     scratch_root,
     storage_apart,
 )
@@ -218,13 +220,13 @@ def _wait_unless_orphaned(proc: subprocess.Popen, driver: tuple[str, int] | None
 
 
 def _log_name(job: Job) -> str:
-    return f"{job.name.replace('/', '__')}.log"
+    return log_name(job.name)
 
 
 def failure_record(root: Path, job: Job) -> Path:
     """Beside the job's log: why its last attempt failed (its exit, the log), until it is rerun;
     `memo experiment status` reads it, so a failed job is not shown as not started."""
-    return Path(job.home or root) / "logs" / _log_name(job).replace(".log", ".failed.json")
+    return Path(job.home or root) / "logs" / failure_name(job.name)
 
 
 def _run_command(

@@ -147,22 +147,27 @@ class StoredRuns:
 
     def __init__(self, storage: Storage):
         self.storage = storage
-        self._snapshots: dict[str, dict | None] = {}
+        self._read: dict[tuple[str, str], dict | None] = {}
 
     def where(self) -> str:
         return self.storage.uri
 
+    def _once(self, what: str, job: Job) -> dict | None:
+        """Storage's `what` ("checkpoint", "done", "failure") of a job, read once."""
+        key = (what, job.name)
+        if key not in self._read:
+            self._read[key] = getattr(self.storage, what)(job.name)
+        return self._read[key]
+
     def _snapshot(self, job: Job) -> dict | None:
-        if job.name not in self._snapshots:
-            self._snapshots[job.name] = self.storage.checkpoint(job.name)
-        return self._snapshots[job.name]
+        return self._once("checkpoint", job)
 
     def state(self, job: Job) -> str:
-        if self.storage.done(job.name) is not None:
+        if self._once("done", job) is not None:
             return "done"
         if self.storage.running(job.name) is not None:
             return "running"
-        if self.storage.failure(job.name) is not None:
+        if self._once("failure", job) is not None:
             return "failed"
         snapshot = self._snapshot(job)
         return "interrupted" if snapshot and LATEST in snapshot["files"] else "new"
@@ -177,12 +182,15 @@ class StoredRuns:
         return None if count is None else int(count)
 
     def failure(self, job: Job) -> str:
-        record = self.storage.failure(job.name) or {}
+        record = self._once("failure", job) or {}
         return str(record.get("error", "")) or "failed"
 
     def finished_cpu_s(self, job: Job) -> float | None:
-        marker = self.storage.done(job.name)
+        marker = self._once("done", job)
         return None if marker is None else _one_go_cpu_s(marker.get("result", {}))
+
+
+Runs = LocalRuns | StoredRuns  # where the status reads its facts
 
 
 def _one_go_cpu_s(marker: dict) -> float | None:
@@ -192,9 +200,7 @@ def _one_go_cpu_s(marker: dict) -> float | None:
     return float(marker["cpu_s"]) if ok else None
 
 
-def job_steps(
-    root: Path, job: Job, runs: LocalRuns | StoredRuns | None = None
-) -> tuple[int | None, int | None, str]:
+def job_steps(root: Path, job: Job, runs: Runs | None = None) -> tuple[int | None, int | None, str]:
     """(done, planned or None, unit) of a begun job, from its checkpoint (0 before its first;
     None where storage holds a checkpoint without its step)."""
     _key, flag, unit = _progress_key(job)
@@ -312,7 +318,7 @@ class CostModel:
         self.measured = measured or {}
         self.calibration: dict[str, list[float]] = {}  # policy kind or "all" -> recorded / measured
 
-    def learn(self, root: Path, job: Job, runs: LocalRuns | StoredRuns | None = None) -> None:
+    def learn(self, root: Path, job: Job, runs: Runs | None = None) -> None:
         """Take a job into account if it finished in one go."""
         cpu = (runs or LocalRuns(root)).finished_cpu_s(job)
         if cpu is None:
@@ -354,7 +360,7 @@ def job_state(root: Path, job: Job) -> str:
     return LocalRuns(root).state(job)
 
 
-def _begun(name: str, root: Path, job: Job, state: str, runs: LocalRuns | StoredRuns) -> tuple[str, float]:
+def _begun(name: str, root: Path, job: Job, state: str, runs: Runs) -> tuple[str, float]:
     """(the progress line of an unfinished job, "" for one not begun; the share of it left): how
     far a running, interrupted or failed job got, and a failed one's error."""
     if state not in ("running", "interrupted", "failed"):
@@ -376,7 +382,7 @@ def experiment_status(
     spec: ExperimentSpec,
     scale: str,
     root: Path,
-    runs: LocalRuns | StoredRuns | None = None,
+    runs: Runs | None = None,
     measured: dict[str, float] | None = None,
 ) -> dict[str, MethodStatus]:
     """method ("expert" for the experts) -> its jobs' states and estimated CPU time left, in the
@@ -407,7 +413,7 @@ def status_lines(
     spec: ExperimentSpec,
     scale: str,
     root: Path,
-    runs: LocalRuns | StoredRuns | None = None,
+    runs: Runs | None = None,
     measured: dict[str, float] | None = None,
     cores: int = os.cpu_count() or 1,
 ) -> list[str]:

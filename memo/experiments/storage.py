@@ -260,13 +260,22 @@ class Storage:
         self.put_bytes(key, Path(local).read_bytes())
 
 
+def log_name(name: str) -> str:
+    """Job `name`'s log file name, under a root's (or storage's) logs/."""
+    return f"{name.replace('/', '__')}.log"
+
+
+def failure_name(name: str) -> str:
+    """Beside its log: the record of job `name`'s last attempt, if it failed."""
+    return log_name(name).replace(".log", ".failed.json")
+
+
 def log_key(name: str) -> str:
-    """Job `name`'s log in storage (the local runner's name for it under the root's logs/)."""
-    return f"logs/{name.replace('/', '__')}.log"
+    return f"logs/{log_name(name)}"
 
 
 def failure_key(name: str) -> str:
-    return log_key(name).replace(".log", ".failed.json")
+    return f"logs/{failure_name(name)}"
 
 
 def _read_files(run_dir: Path):
